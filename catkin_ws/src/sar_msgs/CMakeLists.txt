@@ -15,12 +15,17 @@ add_message_files(FILES
   MocapBody.msg
   MocapFrame.msg
   Collision.msg
+  RcInput.msg
+  NavigationStatus.msg
+  ExplorationStatus.msg
+  FlightControllerState.msg
 )
 add_service_files(FILES
   TakeOff.srv
   Land.srv
   SupplySignal.srv
   MissionCommand.srv
+  PlanPath.srv
 )
 add_action_files(FILES
   CollectSupplies.action
