@@ -170,6 +170,90 @@ def cmd_docs(args: argparse.Namespace) -> int:
     return 0
 
 
+# teleop ------------------------------------------------------------------------------------------
+def cmd_teleop(args: argparse.Namespace) -> int:
+    from launch_py.teleop import main as teleop_main
+
+    return teleop_main(args.agent)
+
+
+# mission -----------------------------------------------------------------------------------------
+def cmd_cmd(args: argparse.Namespace) -> int:
+    from launch_py.mission_cmd import main as mission_cmd
+
+    return mission_cmd(args.mission_command)
+
+
+def cmd_mission(args: argparse.Namespace) -> int:
+    from launch_py.mission import main as mission_main
+
+    return mission_main(args)
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from launch_py.mission import replay
+
+    return replay(args)
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from launch_py.report import main as report_main
+
+    return report_main(args)
+
+
+def cmd_snapshot(args: argparse.Namespace) -> int:
+    from launch_py.mission import snapshot
+
+    return snapshot(args)
+
+
+def add_mission_parsers(sub) -> None:
+    p = sub.add_parser("cmd", help="send a command to the running mission (takeoff, search, abort, status)",
+                       description=(
+                           "Send a terminal command (TR §4.1) to the mission state machine through "
+                           "/base/mission/command of the master in ROS_MASTER_URI. Exit 0 accepted, 1 "
+                           "refused (with the reason), 3 no mission runs."))
+    p.add_argument("mission_command", choices=("takeoff", "search", "abort", "status"))
+    p.set_defaults(func=cmd_cmd)
+    p = sub.add_parser("mission", help="the whole simulated mission, unattended; report in DIR",
+                       description=(
+                           "Launch the simulator, Base Station, Rover, UAV and mission, send take-off and "
+                           "search, show progress, record mission.bag and write report.json and plots into "
+                           "DIR. Exit 0 only if the mission completes."))
+    p.add_argument("--world", default="visionen", help="world name or file (default visionen)")
+    p.add_argument("--seed", type=int, default=-1, help="seed of every noise; -1 = the world's")
+    p.add_argument("--rate", type=float, default=None, help="sim seconds per wall second (0 = as fast as "
+                   "possible; default the mission profile's)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default runs/mission-DATE-TIME)")
+    p.add_argument("--timeout", type=float, default=900.0, help="give up after this many sim seconds")
+    p.add_argument("--persons", type=int, default=2, help="persons to rescue (a mission parameter)")
+    p.add_argument("--no-bag", action="store_true", help="do not record mission.bag")
+    p.add_argument("--no-snapshot", action="store_true", help="do not take the rviz snapshot (rviz.png)")
+    p.add_argument("--profile", default="mission", help="launch profile (name or .py file) with the "
+                   "mission's nodes; default mission")
+    p.add_argument("--arg", action="append", default=[], metavar="NAME:=VALUE",
+                   help="a further argument of the profile (repeatable), e.g. localization_source:=slam")
+    p.set_defaults(func=cmd_mission)
+    p = sub.add_parser("replay", help="play a bag on its own clock", description=(
+        "Play BAG with its /clock (rosbag play --clock) on a master of its own or ROS_MASTER_URI "
+        "with --join, for rviz or nodes run against it."))
+    p.add_argument("bag")
+    p.add_argument("--rate", type=float, default=1.0)
+    p.add_argument("--join", action="store_true", help="use the master in ROS_MASTER_URI")
+    p.set_defaults(func=cmd_replay)
+    p = sub.add_parser("report", help="report.json and plots from a mission bag alone")
+    p.add_argument("bag")
+    p.add_argument("--out", metavar="DIR", required=True)
+    p.add_argument("--world", default="", help="world for the map's precision/recall (default: the "
+                   "world recorded in the bag)")
+    p.set_defaults(func=cmd_report)
+    p = sub.add_parser("snapshot", help="an rviz snapshot (PNG) under Xvfb")
+    p.add_argument("--bag", help="play this bag for the snapshot (default: the running master)")
+    p.add_argument("--out", metavar="PNG", required=True)
+    p.set_defaults(func=cmd_snapshot)
+
+
 # main --------------------------------------------------------------------------------------------
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="sar", description=(
@@ -232,6 +316,14 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_map)
     p = sub.add_parser("docs", help="regenerate the README's parameter tables from the schemas")
     p.set_defaults(func=cmd_docs)
+    p = sub.add_parser("teleop", help="drive a Rover from the keyboard as an RC transmitter", description=(
+        "The keyboard as a simulated RC transmitter: sar_msgs/RcInput on /AGENT/rc_in at 20 Hz against the "
+        "master of ROS_MASTER_URI (simulator or the real Rover; its mode mux needs rc_receiver:=true). "
+        "Keys: w/s or up/down throttle, a/d or left/right steering (steps of 0.1), space stop, m toggles the "
+        "mode switch (manual/autonomous), q quits. Needs an interactive terminal."))
+    p.add_argument("agent", help="the Rover's namespace, e.g. rover1")
+    p.set_defaults(func=cmd_teleop)
+    add_mission_parsers(sub)
     return ap
 
 

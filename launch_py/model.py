@@ -112,6 +112,7 @@ class Node:
     respawn_limit: int = 5  # respawns at most this many times; -1 for no limit
     ros: bool | None = None  # a ROS node? default: True for py/cpp, False for cmd
     stop_timeout_s: float = 5.0  # SIGINT → SIGTERM after this; SIGTERM → SIGKILL after half of it
+    ros_name: str | None = None  # the ROS node name when it differs from `name` (the profile's key)
 
     def __post_init__(self) -> None:
         if not NAME_RE.match(self.name):
@@ -129,7 +130,7 @@ class Node:
     @property
     def fqn(self) -> str:
         """Fully qualified ROS name, e.g. /rover1/mapper."""
-        return self.ns.rstrip("/") + "/" + self.name
+        return self.ns.rstrip("/") + "/" + (self.ros_name or self.name)
 
     @property
     def log_name(self) -> str:

@@ -171,7 +171,7 @@ class Runner:
             argv = list(node.cmd)
         argv += [str(a) for a in node.args]
         if node.ros:
-            argv += [f"__name:={node.name}", f"__ns:={node.ns}"]
+            argv += [f"__name:={node.ros_name or node.name}", f"__ns:={node.ns}"]
             argv += [f"{src}:={dst}" for src, dst in node.remap.items()]
         return argv
 

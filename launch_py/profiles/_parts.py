@@ -6,7 +6,7 @@ from pathlib import Path
 
 import yaml
 
-from launch_py.model import Arg, Node, ProfileError, topic
+from launch_py.model import Arg, Node, ProfileError, service, topic
 
 SIM_ARGS = [
     Arg("world", "visionen", "world name (sim/worlds/NAME.yaml) or path to a world file"),
@@ -146,3 +146,164 @@ def mapping_nodes(a, after: list[str] | None = None) -> list[Node]:
                      **keepout},
              ready=[topic("/rover1/local_costmap/costmap")], respawn=True, respawn_delay_s=1.0),
     ]
+
+
+NAVIGATION_ARGS = [
+    Arg("rc_receiver", False, "the Rover has an RC receiver: its mode switch chooses manual/autonomous and "
+        "losing it stops the Rover (true on the real Rover and for ./sar teleop; the simulated unattended "
+        "mission has none: always autonomous)", type="bool"),
+]
+
+
+def navigation_nodes(a, after: list[str] | None = None) -> list[Node]:
+    """The Rover's navigation (TR §5.3, §5.6): the navigator (move_base action, path following,
+    recoveries → /rover1/cmd_vel) and the mode mux (the only writer of /rover1/motor_cmd: cmd_vel
+    through the motor controller's PIDs, or RC in manual mode)."""
+    return [
+        Node("mode_mux", py="py_nodes/mode_mux_node.py", ns="/rover1", machine="rover",
+             schema="py_nodes/config/mode_mux.yaml", after=list(after or []),
+             params={"rc_receiver": bool(getattr(a, "rc_receiver", False))},
+             ready=[topic("/rover1/mode")], respawn=True, respawn_delay_s=0.5),
+        Node("rover_navigator", py="py_nodes/rover_navigator_node.py", ns="/rover1", machine="rover",
+             schema="py_nodes/config/rover_navigator.yaml", after=["mode_mux", *(after or [])],
+             ready=[topic("/rover1/navigation/status")], respawn=True, respawn_delay_s=1.0),
+    ]
+
+
+MISSION_ARGS = [
+    Arg("persons", 2, "distressed persons to rescue before the mission is complete (a mission parameter)",
+        type="int", min=1),
+    Arg("reacquire_timeout_s", 60.0, "how long the Rover searches a lost person's last known area before "
+        "the mission returns to search [s]", type="float", min=0.0),
+]
+
+
+def mission_nodes(a, after: list[str] | None = None) -> list[Node]:
+    """The Base Station's mission state machine (TR §4.1): /base/mission, /mission/state."""
+    return [
+        Node("mission", py="py_nodes/mission_node.py", ns="/base", machine="base",
+             schema="py_nodes/config/mission.yaml", after=list(after or []),
+             params={"persons": a.persons, "reacquire_timeout_s": a.reacquire_timeout_s},
+             ready=[topic("/mission/state")], respawn=True, respawn_delay_s=1.0),
+    ]
+
+
+UAV_NAV_ARGS = [
+    Arg("world", "visionen", "world name (sim/worlds/NAME.yaml) or path to a world file: its no-fly zones "
+        "and supply point stand for the operator's no-fly map and supply point"),
+    Arg("no_fly_map", "", "map_server YAML of the UAV's no-fly zones (TR 6.7.2); empty = the world's, "
+        "written by sim/world.py write_no_fly_map under runs/maps/"),
+]
+
+
+def no_fly_map_file(a) -> str:
+    """The UAV's no-fly map: `no_fly_map` if given, else the world's zones written as a map_server
+    map (once per world content, under runs/maps/<world>-<hash>/; the files are replaced
+    atomically, so concurrent launches of one world read whole files)."""
+    import hashlib
+    import os
+    import tempfile
+
+    from sim.world import load_world, resolve_world_path, write_no_fly_map
+
+    if getattr(a, "no_fly_map", ""):
+        return str(Path(a.no_fly_map).resolve())
+    path = resolve_world_path(a.world)
+    digest = hashlib.sha1(path.read_bytes()).hexdigest()[:10]
+    out = Path(__file__).resolve().parents[2] / "runs" / "maps" / f"{path.stem}-{digest}"
+    yml = out / "no_fly.yaml"
+    if not yml.exists():
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=out) as tmp:
+            write_no_fly_map(load_world(path), tmp)
+            for name in ("no_fly.png", "no_fly.yaml"):   # the image first: the YAML names it
+                os.replace(Path(tmp) / name, out / name)
+    return str(yml)
+
+
+def uav_navigation_nodes(a, after: list[str] | None = None) -> list[Node]:
+    """The UAV's navigation (TR §6.6–6.10): its costmap (no-fly map + walls, inflated), the grid
+    planner on it (A*, TR 6.7) and the UAV agent (pure pursuit, search, tracking, supplies,
+    landing, the Base Station's commands)."""
+    from sim.world import load_world
+
+    no_fly = no_fly_map_file(a)
+    supply = load_world(a.world).supply_point if not getattr(a, "no_fly_map", "") else None
+    return [
+        Node("uav_costmap", py="py_nodes/uav_costmap_node.py", ns="/uav1", machine="uav",
+             schema="py_nodes/config/uav_costmap.yaml", after=list(after or []),
+             params={"no_fly_map": no_fly}, ready=[topic("/uav1/costmap")], respawn=True,
+             respawn_delay_s=1.0),
+        Node("planner", cpp="planner", ns="/uav1", machine="uav",
+             schema="cpp_nodes/planning/config/planner.yaml", after=["uav_costmap"],
+             params={"costmap_topic": "/uav1/costmap", "planner": "astar", "base_frame": "uav1/base_link",
+                     "inscribed_radius_m": 0.35, "goal_tolerance_m": 1.0},
+             ready=[topic("/uav1/planner/plan")], respawn=True, respawn_delay_s=1.0),
+        Node("uav_agent", py="py_nodes/uav_agent_node.py", ns="/uav1", machine="uav",
+             schema="py_nodes/config/uav_agent.yaml", after=["uav_costmap", *(after or [])],
+             params={"no_fly_map": no_fly, "supply_point": list(supply) if supply else []},
+             ready=[topic("/uav1/agent_state")], respawn=True, respawn_delay_s=1.0),
+    ]
+
+
+UAV_OFFBOARD_ARGS = [
+    Arg("fcu_url", "udp://:14540@127.0.0.1:14580", "the UAV's flight controller link, MAVROS' fcu_url: "
+        "udp://:BIND@HOST:PORT (the simulator's FC and PX4 SITL: udp://:14540@127.0.0.1:14580), "
+        "tcp://HOST:PORT, /dev/ttyACM0:921600 (a Pixhawk); left at this default in a profile with the "
+        "simulator, the simulated FC's fc_port and offboard_port"),
+    Arg("offboard_params", "", "further uav_offboard parameters, NAME=VALUE[,NAME=VALUE...] "
+        "(py_nodes/config/uav_offboard.yaml, e.g. degraded_action=hold)"),
+]
+
+
+def offboard_node(a, after: list[str] | None = None) -> Node:
+    """The UAV's offboard control (TR §6.3–6.5, §6.9): MAVLink to the flight controller at `fcu_url`,
+    setpoints, mocap forwarding and health, take-off/land/supply-signal services. It gets the
+    operator's no-fly map (`no_fly_map`, else the world's zones written as one by no_fly_map_file)
+    whose extent is the arena; nothing else of the world."""
+    from sar_common.params import ParamSchema
+
+    schema = "py_nodes/config/uav_offboard.yaml"
+    extra = {}
+    known = ParamSchema.from_yaml(Path(__file__).resolve().parents[2] / schema).specs
+    for item in filter(None, (part.strip() for part in getattr(a, "offboard_params", "").split(","))):
+        name, sep, raw = item.partition("=")
+        if not sep or name.strip() not in known:
+            raise ProfileError(f"argument offboard_params: {item!r} is not NAME=VALUE of {schema}")
+        extra[name.strip()] = yaml.safe_load(raw)
+    url = a.fcu_url
+    if url == UAV_OFFBOARD_ARGS[0].default and hasattr(a, "fc_port") and hasattr(a, "offboard_port"):
+        url = f"udp://:{a.offboard_port}@127.0.0.1:{a.fc_port}"   # with the simulator: its FC's ports
+    return Node("uav_offboard", py="py_nodes/uav_offboard_node.py", ns="/uav1", machine="uav", schema=schema,
+                after=list(after or []),
+                params={"fcu_url": url, "no_fly_map": no_fly_map_file(a), **extra},
+                ready=[topic("/uav1/fc_state"), service("/uav1/offboard/takeoff")], respawn=True,
+                respawn_delay_s=1.0)
+
+
+def exploration_nodes(a, after: list[str] | None = None, explorer_params: dict | None = None,
+                      agent_params: dict | None = None) -> list[Node]:
+    """The Rover's explorer (TR §5.4, §8.2: frontiers, then the camera sweep; ~start/~stop) and its
+    agent (TR §4.1.1: /rover1/command → map_area, track, drive_to_dp, idle; /rover1/agent_state),
+    both move_base clients of the navigator."""
+    return [
+        Node("explorer", py="py_nodes/explorer_node.py", ns="/rover1", machine="rover",
+             schema="py_nodes/config/explorer.yaml", after=list(after or []),
+             params=dict(explorer_params or {}),
+             ready=[service("/rover1/explorer/start"), topic("/rover1/explorer/status")],
+             respawn=True, respawn_delay_s=1.0),
+        Node("rover_agent", py="py_nodes/rover_agent_node.py", ns="/rover1", machine="rover",
+             schema="py_nodes/config/rover_agent.yaml", after=["explorer"], params=dict(agent_params or {}),
+             ready=[topic("/rover1/agent_state")], respawn=True, respawn_delay_s=1.0),
+    ]
+
+
+def planner_node(agent: str, machine: str, params: dict | None = None,
+                 after: list[str] | None = None) -> Node:
+    """The path planner of one agent (C++ `planner`, cpp_nodes/planning): service
+    /<agent>/planner/make_plan (sar_msgs/PlanPath) on its costmap, the latest plan on
+    /<agent>/planner/plan. The Rover's plans with OMPL on its global costmap (TR §5.3.1, the schema's
+    defaults); the UAV's passes e.g. {"planner": "astar", "costmap_topic": "/uav1/costmap"} (TR §6.7)."""
+    return Node("planner", cpp="planner", ns=f"/{agent}", machine=machine,
+                schema="cpp_nodes/planning/config/planner.yaml", params=dict(params or {}),
+                after=list(after or []), respawn=True, respawn_delay_s=1.0)

@@ -4,8 +4,12 @@ from launch_py.model import Profile, message
 from launch_py.profiles._parts import (
     ESTIMATION_ARGS,
     MAPPING_ARGS,
+    NAVIGATION_ARGS,
     estimator_node,
+    exploration_nodes,
     mapping_nodes,
+    navigation_nodes,
+    planner_node,
     slam_node,
     tracker_node,
 )
@@ -20,9 +24,12 @@ def build(a) -> list:
         estimator.ready = [*estimator.readiness(), message("/rover1/odometry/map")]
         estimator.ready_timeout_s = 120.0
     return [estimator, slam_node(a, after=["state_estimator"]), *mapping_nodes(a, after=["state_estimator"]),
-            tracker_node("rover1", "rover", machine="rover")]
+            tracker_node("rover1", "rover", machine="rover"),
+            planner_node("rover1", "rover", after=["global_costmap"]),
+            *navigation_nodes(a, after=["state_estimator"]),
+            *exploration_nodes(a, after=["rover_navigator", "global_costmap"])]
 
 
 PROFILE = Profile(name="rover", doc="Rover: state estimator (TF map, odom, base_link) + SLAM + mapper and "
-                  "costmaps + dp_tracker", build=build,
-                  args=ESTIMATION_ARGS + MAPPING_ARGS, use_sim_time=True)
+                  "costmaps + dp_tracker + navigator and mode mux + explorer and agent", build=build,
+                  args=ESTIMATION_ARGS + MAPPING_ARGS + NAVIGATION_ARGS, use_sim_time=True)

@@ -22,6 +22,15 @@ CostmapRos::CostmapRos(ros::NodeHandle& nh, ros::NodeHandle& pnh, CostmapParams 
         p_.scan_topic, 1, [this](const sensor_msgs::LaserScan::ConstPtr& s) { scan_ = s; });
   timer_ = nh.createTimer(ros::Duration(1.0 / p_.publish_rate_hz),
                           [this](const ros::TimerEvent&) { update(); });
+  clear_srv_ = pnh.advertiseService("clear", &CostmapRos::clear, this);
+}
+
+bool CostmapRos::clear(std_srvs::Empty::Request& /*req*/, std_srvs::Empty::Response& /*res*/) {
+  // ros::spin is single-threaded: no update runs meanwhile.
+  scan_.reset();
+  ROS_INFO("costmap: cleared (the latest scan's marks forgotten until the next scan)");
+  update();
+  return true;
 }
 
 bool CostmapRos::placeWindow() {

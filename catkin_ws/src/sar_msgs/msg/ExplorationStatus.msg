@@ -1,8 +1,11 @@
 # Progress of the Rover's explorer (TR 5.4), published on /rover1/explorer/status.
 string IDLE=idle
-string SCANNING=scanning      # turning in place to see round itself
-string FRONTIERS=frontiers    # driving to frontiers (Yamauchi 1997)
-string SWEEP=sweep            # second pattern: sweeping explored free space with the camera (TR 8.2)
+# turning in place to see round itself
+string SCANNING=scanning
+# driving to frontiers (Yamauchi 1997)
+string FRONTIERS=frontiers
+# second pattern: sweeping explored free space with the camera (TR 8.2)
+string SWEEP=sweep
 string COMPLETE=complete
 std_msgs/Header header
 string phase

@@ -1,0 +1,124 @@
+"""Following a distressed person (TR §5.5.2, eq. 17–20, with the further work of §8.2.1). No rospy.
+
+While the person is visible the goal lies on the line Rover → person at the wanted distance d_w
+from the person (eq. 17–20: move = d (1 − d_w / |d|), goal = rover + move), taken from the person
+predicted `lead_s` ahead (the planner and controller need a moment to act on a goal); while the
+person is out of view the goal is the estimate itself, so the Rover catches up round corners
+(TR §5.5.2). The person is below the LIDAR's plane, so the distance is kept by the camera's
+estimate alone. Every goal is then moved to the nearest cell that is known, outside the inflation
+and reachable from the Rover (TR §8.2.1: goals in the inflation layer got the Rover stuck); a
+person nearer than d_w − `reverse_margin_m` gives a short goal straight behind the Rover (the
+navigator reverses for short goals behind), facing the person; both from the predicted position, so
+a person walking towards the Rover makes it back off in time.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from py_nodes.exploration.grid import Reachability
+
+
+@dataclass(frozen=True)
+class FollowConfig:
+    """Follower parameters (declared with their meanings in config/rover_agent.yaml)."""
+    wanted_distance_m: float          # d_w of eq. 18
+    lead_s: float                     # predict the visible person this far ahead
+    reverse_margin_m: float           # nearer than d_w − this: back off
+    max_reverse_m: float              # longest reverse goal
+    goal_search_radius_m: float       # how far a goal may be moved to a free cell
+    resend_distance_m: float          # re-send when the goal moved this much
+    resend_period_s: float            # ... or this long after the last one
+    min_period_s: float               # never faster than this
+    hold_tolerance_m: float           # within d_w ± this and facing the person: no new goal
+
+
+@dataclass
+class FollowGoal:
+    x: float
+    y: float
+    yaw: float            # facing the person (visible) or the direction of travel
+    kind: str             # approach, chase (out of view: the estimate itself), reverse, hold
+    raw: tuple[float, float]   # before the move to a free cell
+    moved_m: float        # how far it was moved
+
+
+def raw_goal(rover_xy: tuple[float, float], person_xy: tuple[float, float],
+             d_w: float) -> tuple[float, float]:
+    """TR eq. 17–20: the point at d_w from the person on the line from the Rover (behind the
+    Rover when it is nearer than d_w)."""
+    dx, dy = person_xy[0] - rover_xy[0], person_xy[1] - rover_xy[1]
+    n = math.hypot(dx, dy)
+    if n < 1e-9:
+        return rover_xy
+    k = 1.0 - d_w / n
+    return rover_xy[0] + dx * k, rover_xy[1] + dy * k
+
+
+def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float],
+                person_v: tuple[float, float], visible: bool, cfg: FollowConfig,
+                reach: Reachability | None) -> FollowGoal | None:
+    """The goal for this instant, moved to a goal cell of `reach` (None: no such cell near)."""
+    rx, ry, _ = rover
+    if visible:
+        px, py = person_xy[0] + person_v[0] * cfg.lead_s, person_xy[1] + person_v[1] * cfg.lead_s
+        dist = math.hypot(px - rx, py - ry)
+        if dist < cfg.wanted_distance_m - cfg.reverse_margin_m:
+            # too close (or coming closer): straight back along the line from the person, at
+            # most max_reverse_m
+            back = min(cfg.max_reverse_m, cfg.wanted_distance_m - dist)
+            ux, uy = (rx - px) / max(dist, 1e-6), (ry - py) / max(dist, 1e-6)
+            gx, gy, kind = rx + ux * back, ry + uy * back, "reverse"
+        else:
+            gx, gy = raw_goal((rx, ry), (px, py), cfg.wanted_distance_m)
+            kind = "approach"
+        yaw_of = (px, py)
+    else:
+        gx, gy, kind = person_xy[0], person_xy[1], "chase"
+        yaw_of = None
+    raw = (gx, gy)
+    if reach is not None:
+        g = reach.goal_near(gx, gy, cfg.goal_search_radius_m)
+        if g is None:
+            return None
+        gx, gy = g
+    if yaw_of is not None:
+        yaw = math.atan2(yaw_of[1] - gy, yaw_of[0] - gx)
+    else:
+        yaw = math.atan2(gy - ry, gx - rx)
+    return FollowGoal(gx, gy, yaw, kind, raw, math.hypot(gx - raw[0], gy - raw[1]))
+
+
+class GoalThrottle:
+    """Re-sends follow goals at a moderate rate: when the goal moved `resend_distance_m`, or
+    `resend_period_s` after the last one, never faster than `min_period_s`."""
+
+    def __init__(self, cfg: FollowConfig):
+        self.cfg = cfg
+        self.last: FollowGoal | None = None
+        self.last_t = -math.inf
+
+    def due(self, goal: FollowGoal, now: float) -> bool:
+        c = self.cfg
+        if now - self.last_t < c.min_period_s:
+            return False
+        if self.last is None or goal.kind != self.last.kind:
+            return True
+        moved = math.hypot(goal.x - self.last.x, goal.y - self.last.y)
+        turned = abs(math.remainder(goal.yaw - self.last.yaw, 2 * math.pi))
+        return moved >= c.resend_distance_m or turned >= 0.35 or now - self.last_t >= c.resend_period_s
+
+    def sent(self, goal: FollowGoal, now: float) -> None:
+        self.last, self.last_t = goal, now
+
+    def reset(self) -> None:
+        self.last, self.last_t = None, -math.inf
+
+
+def holding(rover: tuple[float, float, float], person_xy: tuple[float, float], cfg: FollowConfig,
+            fov_rad: float) -> bool:
+    """At the wanted distance within the tolerance and the person inside the field of view:
+    nothing to do."""
+    dx, dy = person_xy[0] - rover[0], person_xy[1] - rover[1]
+    bearing = abs(math.remainder(math.atan2(dy, dx) - rover[2], 2 * math.pi))
+    return abs(math.hypot(dx, dy) - cfg.wanted_distance_m) <= cfg.hold_tolerance_m and bearing < fov_rad / 3

@@ -1,0 +1,47 @@
+"""Safety distance to persons (TR §6.7.3) and where to wait while a tracked person is in a no-fly
+zone (TR §6.6). No rospy."""
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    floor_m: float = 0.7          # [m] never lower than this ...
+    radius_m: float = 0.5         # [m] ... within this horizontal distance of a person
+
+
+def near_person(x: float, y: float, persons: Iterable[tuple[float, float]], radius_m: float) -> bool:
+    return any(math.hypot(px - x, py - y) <= radius_m for px, py in persons)
+
+
+def safe_altitude(z_ref: float, x: float, y: float, persons: Iterable[tuple[float, float]],
+                  config: SafetyConfig, margin_m: float = 0.0) -> float:
+    """The commanded altitude raised to the floor (+ margin) when a known person is within the
+    radius of (x, y); otherwise unchanged."""
+    floor = config.floor_m + margin_m
+    if z_ref < floor and near_person(x, y, persons, config.radius_m):
+        return floor
+    return z_ref
+
+
+def safe_low_altitude(requested_m: float, config: SafetyConfig, margin_m: float) -> float:
+    """The lowest point of a supply signal above a person: never under the floor + margin (the
+    flight controller's overshoot on a descent)."""
+    return max(requested_m, config.floor_m + margin_m)
+
+
+def landing_clear(x: float, y: float, persons: Iterable[tuple[float, float]], config: SafetyConfig) -> bool:
+    """A descent below the floor at (x, y) keeps the radius to every known person."""
+    return not near_person(x, y, persons, config.radius_m)
+
+
+def tracking_goal(target: tuple[float, float], valid, nearest_valid) -> tuple[tuple[float, float], bool]:
+    """TR §6.6.2: the goal is the person's estimate; while it lies in a no-fly zone (or its
+    inflation) the goal is the nearest allowed point. Returns (goal, waiting)."""
+    if valid(*target):
+        return target, False
+    q = nearest_valid(*target)
+    return (q if q is not None else target), True

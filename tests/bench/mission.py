@@ -1,0 +1,68 @@
+"""Benchmark of the whole mission as users run it: `./sar mission` on the default world over 10
+seeds (SAR_BENCH_MISSION_SEEDS overrides the list, e.g. "1,2"; SAR_BENCH_MISSION_RATE the rate),
+one after the other, each with its own master, bag and report under runs/bench/mission/seed-N/.
+
+Keys: runs, successes (outcome complete), outcomes (per seed), median_mission_s (sim seconds from
+take-off to the end, completed runs), median_wall_s (wall seconds of the same), median_rtf,
+worst_estimate_error_m (largest distance between a rescued person's estimate and its true
+position at the rescue, over every run), nofly_incursions and collisions (sums over the runs),
+map_precision_min / map_recall_min, seeds, rate, load_avg (1-min load before and after), cpus.
+"""
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import subprocess
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+VENV_PYTHON = REPO / ".venv" / "bin" / "python"
+
+
+def _median(values):
+    return round(statistics.median(values), 3) if values else None
+
+
+def run() -> dict:
+    seeds = [int(s) for s in os.environ.get("SAR_BENCH_MISSION_SEEDS", "1,2,3,4,5,6,7,8,9,10").split(",")]
+    rate = os.environ.get("SAR_BENCH_MISSION_RATE", "")
+    out_root = REPO / "runs" / "bench" / "mission"
+    load_before = os.getloadavg()[0]
+    reports = {}
+    for seed in seeds:
+        out = out_root / f"seed-{seed}"
+        argv = [str(VENV_PYTHON), "-m", "launch_py.cli", "mission", "--seed", str(seed), "--out", str(out),
+                "--no-snapshot"] + (["--rate", rate] if rate else [])
+        t0 = time.monotonic()
+        with open(out_root.parent / f"mission-seed-{seed}.log", "wb") as log:
+            out_root.mkdir(parents=True, exist_ok=True)
+            rc = subprocess.run(argv, cwd=REPO, stdout=log, stderr=subprocess.STDOUT).returncode
+        try:
+            r = json.loads((out / "report.json").read_text())
+        except (OSError, ValueError):
+            r = {"outcome": f"no report (exit {rc})"}
+        r["bench_wall_s"] = round(time.monotonic() - t0, 1)
+        reports[seed] = r
+    done = [r for r in reports.values() if r.get("outcome") == "complete"]
+    errors = [p["estimate_error_m"] for r in reports.values() for p in r.get("persons", [])
+              if p.get("estimate_error_m") is not None]
+    maps = [r["map"] for r in reports.values() if r.get("map")]
+    return {
+        "runs": len(seeds),
+        "successes": len(done),
+        "outcomes": {str(s): r.get("outcome") for s, r in reports.items()},
+        "median_mission_s": _median([r["sim_time_s"] for r in done]),
+        "median_wall_s": _median([r["wall_time_s"] for r in done]),
+        "median_rtf": _median([r["rtf"] for r in done if r.get("rtf")]),
+        "worst_estimate_error_m": max(errors) if errors else None,
+        "nofly_incursions": sum(r.get("nofly_incursions", 0) for r in reports.values()),
+        "collisions": sum(r.get("collisions", 0) for r in reports.values()),
+        "map_precision_min": min((m["precision"] for m in maps), default=None),
+        "map_recall_min": min((m["recall"] for m in maps), default=None),
+        "seeds": seeds,
+        "rate": rate or "default",
+        "load_avg": [round(load_before, 2), round(os.getloadavg()[0], 2)],
+        "cpus": os.cpu_count(),
+    }

@@ -1,0 +1,109 @@
+"""Follow goals (py_nodes/rover_agent/follow.py): TR eq. 17–20, the estimate itself out of view,
+reverse when too close, and every goal moved to a free, non-inflated, reachable cell."""
+import math
+
+import numpy as np
+import pytest
+
+from py_nodes.exploration.grid import Grid, Reachability
+from py_nodes.rover_agent.agent import default_config
+from py_nodes.rover_agent.follow import GoalThrottle, follow_goal, holding, raw_goal
+from tests.support.exploration_world import costmap_of
+
+CFG = default_config(lead_s=0.0).follow()
+
+
+def open_room(w_m=8.0, h_m=6.0) -> Grid:
+    data = np.zeros((int(h_m / 0.1), int(w_m / 0.1)), dtype=np.int16)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    return costmap_of(Grid(data, 0.1, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("rover,person", [((0.0, 0.0), (3.0, 4.0)), ((1.0, 2.0), (1.0, -2.0)),
+                                          ((0.5, 0.5), (0.9, 0.8))])
+def test_raw_goal_is_d_w_from_the_person_on_the_line(rover, person):
+    d_w = 1.0
+    g = raw_goal(rover, person, d_w)
+    assert math.hypot(person[0] - g[0], person[1] - g[1]) == pytest.approx(d_w)
+    # on the line rover → person (collinear)
+    cross = (person[0] - rover[0]) * (g[1] - rover[1]) - (person[1] - rover[1]) * (g[0] - rover[0])
+    assert cross == pytest.approx(0.0, abs=1e-9)
+    # eq. 18 by hand
+    dx, dy = person[0] - rover[0], person[1] - rover[1]
+    n = math.hypot(dx, dy)
+    assert g == pytest.approx((rover[0] + dx * (1 - d_w / n), rover[1] + dy * (1 - d_w / n)))
+
+
+def test_visible_person_goal_faces_the_person_at_d_w():
+    cm = open_room()
+    reach = Reachability(cm, (2.0, 3.0), goal_max_cost=0)
+    g = follow_goal((2.0, 3.0, 0.0), (5.0, 3.0), (0.0, 0.0), True, CFG, reach)
+    assert g.kind == "approach"
+    assert (g.x, g.y) == pytest.approx((4.0, 3.0), abs=0.06)    # the cell centre nearest to it
+    assert g.yaw == pytest.approx(0.0, abs=0.1)
+    assert cm.value_at(g.x, g.y) == 0
+
+
+def test_lead_predicts_a_moving_person():
+    cfg = default_config(lead_s=2.0).follow()
+    g = follow_goal((2.0, 3.0, 0.0), (5.0, 3.0), (0.25, 0.0), True, cfg, None)
+    assert g.raw == pytest.approx((4.5, 3.0))   # the person 0.5 m on, d_w before it
+
+
+def test_out_of_view_goal_is_the_estimate_itself():
+    g = follow_goal((2.0, 3.0, 0.0), (5.0, 4.0), (0.2, 0.0), False, CFG, None)
+    assert g.kind == "chase" and (g.x, g.y) == (5.0, 4.0)
+    assert g.yaw == pytest.approx(math.atan2(1.0, 3.0))
+
+
+def test_too_close_gives_a_short_reverse_goal_behind():
+    reach = Reachability(open_room(), (4.0, 3.0), goal_max_cost=0)
+    rover = (4.0, 3.0, 0.0)
+    g = follow_goal(rover, (4.4, 3.0), (0.0, 0.0), True, CFG, reach)
+    assert g.kind == "reverse"
+    assert g.x < rover[0] and abs(g.y - 3.0) < 0.06                    # straight behind
+    assert math.hypot(g.x - rover[0], g.y - rover[1]) <= CFG.max_reverse_m + 0.08
+    assert abs(math.remainder(g.yaw, 2 * math.pi)) < 0.2               # still facing the person
+
+
+def test_goal_near_a_wall_moves_out_of_the_inflation():
+    """A person walking along a wall: the eq. 18 point is 0.2 m from the wall, in the inflation;
+    the goal sent is the nearest free cell, outside the inflation and reachable."""
+    cm = open_room()
+    reach = Reachability(cm, (2.0, 0.6), goal_max_cost=0)
+    g = follow_goal((2.0, 0.3, 0.0), (5.0, 0.3), (0.0, 0.0), True, CFG, reach)
+    assert cm.value_at(*g.raw) > 0
+    assert cm.value_at(g.x, g.y) == 0 and 0.0 < g.moved_m <= CFG.goal_search_radius_m
+    assert g.y > 0.55
+
+
+def test_goal_behind_a_wall_goes_to_the_reachable_side():
+    """The estimate lies just beyond a wall (the person went round it): the goal is a reachable
+    free cell on the Rover's side... or none if there is none near, never the far side."""
+    data = np.zeros((60, 80), dtype=np.int16)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    data[:, 40] = 100                       # a wall across, no gap: the far side is unreachable
+    cm = costmap_of(Grid(data, 0.1, 0.0, 0.0))
+    reach = Reachability(cm, (2.0, 3.0), goal_max_cost=0)
+    g = follow_goal((2.0, 3.0, 0.0), (4.3, 3.0), (0.0, 0.0), False, default_config(
+        goal_search_radius_m=1.5).follow(), reach)
+    assert g is not None and g.x < 4.0 and cm.value_at(g.x, g.y) == 0
+    assert follow_goal((2.0, 3.0, 0.0), (6.0, 3.0), (0.0, 0.0), False, CFG, reach) is None
+
+
+def test_throttle():
+    t = GoalThrottle(CFG)
+    g = follow_goal((2.0, 3.0, 0.0), (5.0, 3.0), (0.0, 0.0), True, CFG, None)
+    assert t.due(g, 0.0)
+    t.sent(g, 0.0)
+    assert not t.due(g, 0.2)                                   # faster than min_period_s
+    assert not t.due(g, 1.0)                                   # same goal, before resend_period_s
+    moved = follow_goal((2.0, 3.0, 0.0), (5.3, 3.0), (0.0, 0.0), True, CFG, None)
+    assert t.due(moved, 1.0)
+    assert t.due(g, CFG.resend_period_s + 0.01)
+
+
+def test_holding_at_the_wanted_distance():
+    assert holding((0.0, 0.0, 0.0), (1.05, 0.0), CFG, math.radians(62))
+    assert not holding((0.0, 0.0, 0.0), (1.5, 0.0), CFG, math.radians(62))
+    assert not holding((0.0, 0.0, math.pi / 2), (1.0, 0.0), CFG, math.radians(62))

@@ -1,0 +1,184 @@
+"""The Rover agent's state machine (py_nodes/rover_agent/agent.py) with fake ports: commands,
+events, the explorer's start/stop, follow goals and their cells."""
+import math
+
+import numpy as np
+import pytest
+
+from py_nodes.exploration.grid import Grid
+from py_nodes.rover_agent.agent import (
+    DRIVE_TO_DP,
+    FAILED,
+    IDLE,
+    MAP_AREA,
+    TRACK,
+    Estimate,
+    RoverAgent,
+    default_config,
+)
+from tests.support.exploration_world import costmap_of
+
+
+class FakePorts:
+    def __init__(self, explorer_ok=True):
+        self.calls = []
+        self.goals = []
+        self.explorer_ok = explorer_ok
+
+    def explorer_start(self):
+        self.calls.append("explorer_start")
+        return self.explorer_ok
+
+    def explorer_stop(self):
+        self.calls.append("explorer_stop")
+        return True
+
+    def send_goal(self, x, y, yaw, purpose):
+        self.goals.append((x, y, yaw, purpose))
+
+    def cancel_goal(self):
+        self.calls.append("cancel")
+
+
+def room() -> Grid:
+    data = np.zeros((60, 80), dtype=np.int16)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    return costmap_of(Grid(data, 0.1, 0.0, 0.0))
+
+
+def person(color="blue", x=5.0, y=3.0, visible=True, lost=False, t=0.0, agent="rover1", vx=0.0):
+    return Estimate(color, agent, x, y, vx, 0.0, visible, lost, t)
+
+
+@pytest.fixture
+def agent():
+    ports = FakePorts()
+    a = RoverAgent(default_config(lead_s=0.0), ports)
+    a.on_pose((2.0, 3.0, 0.0))
+    a.on_costmap(room())
+    return a, ports
+
+
+def test_map_area_starts_the_explorer_and_reports_completion(agent):
+    a, ports = agent
+    assert a.on_command(MAP_AREA, "", None, 0.0) == ""
+    assert ports.calls == ["explorer_start"] and a.state == MAP_AREA and a.busy
+    a.on_own_estimates([person(visible=True, t=1.0)], 1.0)
+    a.on_own_estimates([person(visible=True, t=1.1)], 1.1)
+    a.on_exploration_complete()
+    assert a.take_events() == ["person_found blue", "exploration_complete"]   # found once, not per image
+    assert not a.busy and a.task_succeeded and a.state == MAP_AREA
+    # any other command stops the explorer
+    a.on_command(IDLE, "", None, 2.0)
+    assert ports.calls[-1] == "explorer_stop" and a.state == IDLE and not a.busy
+
+
+def test_map_area_fails_if_the_explorer_does_not_start():
+    ports = FakePorts(explorer_ok=False)
+    a = RoverAgent(default_config(), ports)
+    a.on_command(MAP_AREA, "", None, 0.0)
+    assert a.state == FAILED and not a.busy and not a.task_succeeded
+
+
+def test_refused_commands(agent):
+    a, _ = agent
+    assert "unknown command" in a.on_command("dance", "", None, 0.0)
+    assert "target_color" in a.on_command(TRACK, "", None, 0.0)
+    assert a.state == IDLE
+
+
+def test_person_found_again_after_lost(agent):
+    a, _ = agent
+    a.on_command(MAP_AREA, "", None, 0.0)
+    a.on_own_estimates([person(t=1.0)], 1.0)
+    a.on_own_estimates([person(lost=True, visible=False, t=20.0)], 20.0)
+    a.on_own_estimates([person(t=21.0)], 21.0)
+    assert a.take_events() == ["person_found blue", "person_found blue"]
+
+
+def test_track_follows_at_d_w_and_reports_lost(agent):
+    a, ports = agent
+    a.on_command(TRACK, "blue", None, 0.0)
+    assert a.state == TRACK and a.busy
+    a.on_own_estimates([person(x=5.0, t=0.1)], 0.1)
+    a.step(0.1)
+    x, y, yaw, purpose = ports.goals[-1]
+    assert purpose == "follow_approach"
+    assert math.hypot(5.0 - x, 3.0 - y) == pytest.approx(1.0, abs=0.08) and abs(yaw) < 0.1
+    # out of view: the estimate itself
+    a.on_own_estimates([person(x=5.5, visible=False, t=1.0)], 1.0)
+    a.step(1.0)
+    assert ports.goals[-1][3] == "follow_chase"
+    assert ports.goals[-1][:2] == pytest.approx((5.55, 3.05), abs=0.06)
+    # no live estimate for lost_timeout_s: lost, stop
+    a.on_own_estimates([person(lost=True, visible=False, t=2.0)], 2.0)
+    a.step(5.0)
+    assert "person_lost blue" not in a.take_events()
+    a.step(1.0 + a.cfg.lost_timeout_s + 0.5)
+    assert a.take_events() == ["person_lost blue"]
+    assert not a.busy and not a.task_succeeded and ports.calls[-1] == "cancel"
+
+
+def test_track_never_sends_a_goal_into_inflation(agent):
+    a, ports = agent
+    cm = room()
+    a.on_command(TRACK, "blue", None, 0.0)
+    rng = np.random.default_rng(3)
+    t = 0.0
+    for _ in range(200):
+        t += 0.6
+        px, py = rng.uniform(0.05, 7.95), rng.uniform(0.05, 5.95)
+        a.on_pose((rng.uniform(0.7, 7.3), rng.uniform(0.7, 5.3), rng.uniform(-3, 3)))
+        a.on_own_estimates([person(x=px, y=py, visible=bool(rng.integers(2)), t=t)], t)
+        a.step(t)
+    assert len(ports.goals) > 100
+    assert all(cm.value_at(x, y) == 0 for x, y, _, _ in ports.goals)
+
+
+def test_track_falls_back_on_another_agents_estimate(agent):
+    a, ports = agent
+    a.on_command(TRACK, "yellow", None, 0.0)
+    a.on_other_estimates([person("yellow", x=6.0, y=4.0, agent="uav1", t=0.5)], 0.5)
+    a.step(0.5)
+    assert ports.goals[-1][3] == "follow_chase"
+    assert ports.goals[-1][:2] == pytest.approx((6.05, 4.05), abs=0.06)
+
+
+def test_drive_to_dp_until_seen_then_arrived_and_track(agent):
+    a, ports = agent
+    a.on_command(DRIVE_TO_DP, "blue", (6.0, 3.0), 0.0)
+    assert a.state == DRIVE_TO_DP and a.busy
+    a.step(0.1)
+    x, y, _, purpose = ports.goals[-1]
+    assert purpose == "drive_to_dp" and math.hypot(6.0 - x, 3.0 - y) == pytest.approx(1.0, abs=0.08)
+    # the UAV's newer estimate moves the target
+    a.on_other_estimates([person(x=6.0, y=4.5, agent="uav1", t=1.0)], 1.0)
+    a.step(1.0)
+    assert ports.goals[-1][1] > 3.3
+    # the own camera sees it: arrived, then tracking
+    a.on_own_estimates([person(x=6.0, y=4.5, t=1.5)], 1.5)
+    a.step(1.5)
+    assert a.take_events() == ["person_found blue", "arrived blue"]
+    assert a.state == TRACK and a.busy and a.task_succeeded
+    a.step(2.1)
+    assert ports.goals[-1][3].startswith("follow_")
+
+
+def test_drive_to_dp_looks_round_at_the_target_then_times_out():
+    ports = FakePorts()
+    a = RoverAgent(default_config(drive_timeout_s=30.0), ports)
+    a.on_costmap(room())
+    a.on_pose((5.0, 3.0, 0.0))
+    a.on_command(DRIVE_TO_DP, "blue", (5.5, 3.0), 0.0)
+    a.step(0.5)
+    assert ports.goals[-1][3] == "look_around" and ports.goals[-1][2] == pytest.approx(2.0944)
+    a.on_nav_done("succeeded")
+    a.step(1.0)
+    a.on_nav_done("succeeded")
+    a.step(1.5)
+    a.on_nav_done("succeeded")
+    a.step(2.0)
+    assert [g[3] for g in ports.goals] == ["look_around"] * 3
+    a.step(31.0)
+    assert a.state == FAILED and not a.busy and not a.task_succeeded
+    assert "not seen" in a.take_events()[-1]

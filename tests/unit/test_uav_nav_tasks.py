@@ -1,0 +1,215 @@
+"""The UAV's tasks and agent on a point-mass UAV with fake offboard services and a grid A*:
+supplies (TR §6.10) with the safety floor (TR §6.7.3), tracking's wait point (TR §6.6.2),
+landing (TR §6.9), the agent's events (TR §4.1.1)."""
+import math
+
+import pytest
+
+from py_nodes.uav_nav.agent import Agent, Report, landing_site
+from py_nodes.uav_nav.grid import Validity
+from py_nodes.uav_nav.safety import SafetyConfig, safe_altitude, safe_low_altitude, tracking_goal
+from py_nodes.uav_nav.tasks import (
+    Executor,
+    Nav,
+    NavConfig,
+    collect_task,
+    deliver_task,
+    land_task,
+    track_task,
+)
+from tests.support.uav_nav_fakes import PointMassIo, arena_maps, run
+
+ZONE = (0.3, 6.2, 2.0, 7.7)
+
+
+def setup(**kw):
+    nf, forb, cm = arena_maps(zones=[ZONE])
+    v = Validity(nf, forb, cm)
+    io = PointMassIo(validity=v, costmap=cm, **kw)
+    return io, Nav(io, NavConfig())
+
+
+def circle(cx, cy, r, speed, phase=0.0):
+    w = speed / r
+
+    def f(t):
+        a = phase + w * t
+        return (cx + r * math.cos(a), cy + r * math.sin(a), -r * w * math.sin(a), r * w * math.cos(a))
+    return f
+
+
+def test_safety_floor_and_low_altitude():
+    cfg = SafetyConfig(floor_m=0.7, radius_m=0.5)
+    assert safe_altitude(0.3, 0.0, 0.0, [(0.4, 0.0)], cfg) == 0.7        # a person within 0.5 m
+    assert safe_altitude(0.3, 0.0, 0.0, [(0.6, 0.0)], cfg) == 0.3        # farther: no floor
+    assert safe_altitude(2.0, 0.0, 0.0, [(0.0, 0.0)], cfg) == 2.0        # above it anyway
+    assert safe_low_altitude(0.5, cfg, 0.1) == pytest.approx(0.8)
+    assert safe_low_altitude(1.0, cfg, 0.1) == 1.0
+
+
+def test_tracking_goal_waits_at_the_nearest_allowed_point_while_the_person_is_in_a_zone():
+    io, nav = setup()
+    v = io.validity
+    inside = (1.2, 7.0)
+    goal, waiting = tracking_goal(inside, v, v.nearest_valid)
+    assert waiting and v(*goal) and not v.in_zone(*goal)
+    # the nearest: no allowed cell centre is closer to the person than the wait point
+    d = math.hypot(goal[0] - inside[0], goal[1] - inside[1])
+    for dx in [i * 0.05 for i in range(-30, 31)]:
+        for dy in [i * 0.05 for i in range(-30, 31)]:
+            if math.hypot(dx, dy) < d - 0.08:
+                assert not v(inside[0] + dx, inside[1] + dy)
+    assert tracking_goal((5.0, 5.0), v, v.nearest_valid) == ((5.0, 5.0), False)
+
+
+def test_track_follows_a_person_and_waits_outside_the_zone_it_walks_into():
+    io, nav = setup(x=4.0, y=5.0, z=2.0)
+    # walks west along y = 7 into the zone and stays there
+    def person(t):
+        x = max(4.0 - 0.25 * t, 1.2)
+        return (x, 7.0, -0.25 if x > 1.2 else 0.0, 0.0)
+    io.persons[("blue", "uav")] = person
+    ex = Executor()
+    ex.start("track", track_task(nav, "blue"))
+    run(io, ex, 6.0)
+    x, y = io.x, io.y
+    assert math.hypot(x - person(io.t)[0], y - person(io.t)[1]) < 0.5     # following on the way
+    run(io, ex, 30.0)
+    assert not any(io.validity.in_zone(px, py) for _, px, py, _ in io.trace)
+    goal, waiting = tracking_goal(person(io.t)[:2], io.validity, io.validity.nearest_valid)
+    assert waiting and math.hypot(io.x - goal[0], io.y - goal[1]) < 0.15   # waiting at the nearest point
+
+
+def test_collect_then_deliver_to_a_moving_person_within_the_radius_above_the_floor():
+    io, nav = setup(x=5.0, y=2.0, z=2.0)
+    person = circle(7.5, 5.5, 1.0, 0.2)
+    io.persons[("blue", "rover")] = person
+    ex = Executor()
+    h = ex.start("collect", collect_task(nav, None))
+    assert run(io, ex, 60.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    sig = [c for c in io.calls if c[1] == "supply_signal"]
+    assert sig and sig[0][2]["kind"] == "collect"
+    t_sig = sig[0][0]
+    at = [r for r in io.trace if r[0] <= t_sig][-1]
+    assert math.hypot(at[1] - 1.0, at[2] - 4.0) <= 0.1     # above the supply point
+    h = ex.start("deliver", deliver_task(nav, "blue"))
+    assert run(io, ex, 90.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    sig = [c for c in io.calls if c[1] == "supply_signal"][-1]
+    assert sig[2]["kind"] == "deliver" and sig[2]["low_altitude"] >= 0.7
+    at = [r for r in io.trace if r[0] <= sig[0]][-1]
+    px, py = person(sig[0])[:2]
+    assert math.hypot(at[1] - px, at[2] - py) <= 0.2
+    # the floor: never below 0.7 m within 0.5 m of the person
+    for t, x, y, z in io.trace:
+        qx, qy = person(t)[:2]
+        if math.hypot(x - qx, y - qy) <= 0.5:
+            assert z >= 0.7 - 1e-9
+
+
+def test_land_on_the_floor_and_on_the_rover_and_wait_for_a_person_to_leave():
+    io, nav = setup(x=5.0, y=2.0, z=2.0)
+    ex = Executor()
+    h = ex.start("land", land_task(nav, (3.0, 1.5), on_rover=False))
+    assert run(io, ex, 60.0, until=lambda: h.done.is_set()) and h.ok
+    t, name, req = [c for c in io.calls if c[1] == "land"][-1]
+    at = [r for r in io.trace if r[0] <= t][-1]
+    assert math.hypot(at[1] - 3.0, at[2] - 1.5) <= 0.1 and io.z == 0.0
+    # on the Rover
+    io2, nav2 = setup(x=2.0, y=2.0, z=2.0)
+    io2.rover = (6.0, 3.0)
+    h = ex.start("land", land_task(nav2, None, on_rover=True))
+    assert run(io2, ex, 60.0, until=lambda: h.done.is_set()) and h.ok
+    t, _, req = [c for c in io2.calls if c[1] == "land"][-1]
+    assert math.hypot(req["site"][0] - 6.0, req["site"][1] - 3.0) < 1e-9
+    at = [r for r in io2.trace if r[0] <= t][-1]
+    assert math.hypot(at[1] - 6.0, at[2] - 3.0) <= 0.1
+    # a person standing at the site: no descent until it has gone
+    io3, nav3 = setup(x=5.0, y=2.0, z=2.0)
+    io3.persons[("blue", "rover")] = lambda t: (3.0 + (0.0 if t < 15 else 2.0), 1.5, 0.0, 0.0)
+    h = ex.start("land", land_task(nav3, (3.0, 1.5), on_rover=False))
+    assert run(io3, ex, 60.0, until=lambda: h.done.is_set()) and h.ok
+    assert [c for c in io3.calls if c[1] == "land"][-1][0] >= 15.0
+
+
+def test_landing_site_of_a_command():
+    assert landing_site("rover1", (0.0, 0.0, 0.0)) == (None, True)
+    assert landing_site("", (3.0, 2.0, 0.0)) == ((3.0, 2.0), False)
+    assert landing_site("", (0.0, 0.0, 0.0)) == (None, False)
+    assert landing_site("", (math.nan, 0.0, 0.0)) == (None, False)
+
+
+def test_agent_reports_the_events_of_a_mission():
+    io, nav = setup(x=1.0, y=2.5, z=0.0)
+    reports: list[Report] = []
+    agent = Agent(nav, reports.append, airborne=lambda: io.z > 0.3, log=lambda s: None)
+
+    def until(detail):
+        return lambda: any(r.detail == detail for r in reports)
+
+    def go(seconds, cond):
+        for _ in range(int(seconds / io.dt)):
+            agent.tick()
+            io.step()
+            if cond():
+                return True
+        return False
+
+    agent.command("take_off")
+    assert go(20.0, until("took_off")) and abs(io.z - 2.0) < 0.05
+    agent.command("search")
+    assert go(5.0, lambda: True) and reports[-1].state == "search" and reports[-1].busy
+    agent.persons_seen({"blue": (True, False)})
+    assert reports[-1].detail == "person_found blue"
+    agent.persons_seen({"blue": (False, False)})   # out of view, still tracked
+    agent.persons_seen({"blue": (True, False)})
+    assert sum(r.detail == "person_found blue" for r in reports) == 1   # once until lost
+    agent.persons_seen({"blue": (False, True)})
+    agent.persons_seen({"blue": (True, False)})
+    assert sum(r.detail == "person_found blue" for r in reports) == 2   # found again after lost
+    io.persons[("blue", "rover")] = circle(6.0, 3.0, 0.8, 0.2)
+    agent.command("collect_supplies")
+    assert go(60.0, until("supplies_collected"))
+    agent.command("deliver_supplies", "blue")
+    assert go(90.0, until("supplies_delivered blue"))
+    agent.command("deliver_supplies", "")
+    assert reports[-1].detail.startswith("failed deliver_supplies") and not reports[-1].task_succeeded
+    agent.command("land", "", (4.0, 2.0, 0.0))
+    assert go(60.0, until("landed")) and io.z == 0.0 and not io.armed
+    assert reports[-1].state == "land" and reports[-1].task_succeeded and not reports[-1].busy
+
+
+def test_a_flight_task_fails_when_a_failsafe_lands_the_uav():
+    io, nav = setup(x=5.0, y=2.0, z=2.0)
+    ex = Executor()
+    h = ex.start("collect", collect_task(nav, (1.0, 4.0)))
+    run(io, ex, 2.0)
+    assert not h.done.is_set()
+    io.z = 0.0   # the flight controller descended and landed by itself
+    assert run(io, ex, 1.0, until=lambda: h.done.is_set())
+    assert not h.ok and "not flying" in h.message
+    h = ex.start("track", track_task(nav, "blue"))
+    assert run(io, ex, 1.0, until=lambda: h.done.is_set()) and not h.ok
+
+
+def test_the_node_schema_defaults_are_the_logic_defaults():
+    from pathlib import Path
+
+    from py_nodes.uav_nav.tasks import nav_config
+    from sar_common.params import ParamSchema
+
+    repo = Path(__file__).resolve().parents[2]
+    schema = ParamSchema.from_yaml(repo / "py_nodes" / "config" / "uav_agent.yaml")
+    assert nav_config(schema.struct({"no_fly_map": "x.yaml"})) == NavConfig()
+
+
+def test_land_on_a_rover_parked_next_to_a_zone():
+    io, nav = setup(x=5.0, y=3.0, z=2.0)
+    io.rover = (2.2, 7.0)   # 0.2 m east of the zone: inside its inflation, not in it
+    assert not io.validity(*io.rover) and not io.validity.in_zone(*io.rover)
+    ex = Executor()
+    h = ex.start("land", land_task(nav, None, on_rover=True))
+    assert run(io, ex, 60.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    t = [c for c in io.calls if c[1] == "land"][-1][0]
+    at = [r for r in io.trace if r[0] <= t][-1]
+    assert math.hypot(at[1] - 2.2, at[2] - 7.0) <= 0.1
+    assert not any(io.validity.in_zone(x, y) for _, x, y, _ in io.trace)
