@@ -12,6 +12,7 @@ import math
 import tempfile
 import time
 import zlib
+from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,7 @@ import numpy as np
 from sar_common.params import ParamSchema
 from sim.bullet import BulletClient
 from sim.camera import BulletScene, CameraModel, Photometric, RayCaster, quat_to_matrix
+from sim.camera_worker import CameraWorker
 from sim.lidar import Lidar, LidarParams
 from sim.outputs import ImageOut, ImuOut, OdomOut, ScanOut, StaticTransform
 from sim.person_driver import PersonDriver
@@ -120,6 +122,7 @@ class CameraSensor:
         self.model = model
         self.caster = RayCaster(model, sim.scene, photometric=photometric, rng=rng)
         self._body_name = sim.bullet.body_name(body)
+        self.index = len(sim.cameras)   # in the camera worker
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(position, rotation with the optical axes as columns) in map."""
@@ -148,7 +151,20 @@ class CameraSensor:
                                   t_s=self.sim.time_s if t_s is None else t_s, twist=twist)
 
     def sample(self, t_s: float) -> None:
-        self.sim.emit(ImageOut(self.topic, t_s, self.frame_id, self.render(t_s).bgr, self.model))
+        """Captures a frame at t_s; it is emitted (stamped t_s) `camera_latency_ms` later, rendered
+        meanwhile by the camera worker (`camera_process`) or at once in this process."""
+        sim = self.sim
+        due = t_s + sim.cfg["camera_latency_ms"] * 1e-3
+        if sim.cfg["camera_process"]:
+            pos, rot = self.pose()
+            ph = self.caster.photometric
+            twist = self.twist(pos) if not ph.ideal and ph.exposure_ms > 0 else None
+            skip = {self.body}
+            sim.camera_worker().request(self.index, pos, rot, sim.scene.posed(skip), skip, t_s, twist)
+            sim._frames.append((due, self, t_s, None))
+        else:
+            sim._frames.append((due, self, t_s, self.render(t_s).bgr))
+        sim._deliver_frames(t_s)
 
 
 class RoverSim:
@@ -251,6 +267,8 @@ class Simulator:
         self.static_transforms: list[StaticTransform] = []
         self.cameras: list[CameraSensor] = []
         self._periodic: list[_Periodic] = []
+        self._frames: deque = deque()   # captured frames waiting for delivery: (due, camera, stamp, bgr)
+        self._camera_worker: CameraWorker | None = None
         self.timer = ComponentTimer()   # wall time per component (benchmark, /sim/profile)
         self._kinematic_twist: dict[str, tuple] = {}
         self._tmp = tempfile.TemporaryDirectory(prefix="sar-sim-")
@@ -377,6 +395,25 @@ class Simulator:
     def emit(self, output) -> None:
         self.sink(output)
 
+    def camera_worker(self) -> CameraWorker:
+        """The process rendering the cameras' frames (`camera_process`), started at the first frame,
+        when every camera exists, with a copy of each camera's caster."""
+        if self._camera_worker is None:
+            self._camera_worker = CameraWorker([cam.caster for cam in self.cameras])
+        return self._camera_worker
+
+    def _deliver_frames(self, now: float) -> None:
+        """Emits the captured frames due by `now` (their stamp: the capture time)."""
+        frames = self._frames
+        while frames and frames[0][0] <= now + 1e-9:
+            _, cam, stamp, bgr = frames.popleft()
+            if bgr is None:
+                t0 = self.timer.clock()
+                bgr, cpu_s = self._camera_worker.result()
+                self.timer.add("camera_wait", self.timer.clock() - t0)
+                self.timer.add(f"camera_worker:{cam.topic}", cpu_s)
+            self.emit(ImageOut(cam.topic, stamp, cam.frame_id, bgr, cam.model))
+
     # ---- inputs ---------------------------------------------------------------------------
     def set_motor_cmd(self, rover: str, left: float, right: float) -> None:
         """Track commands in [-1, 1] (clipped), as the Arduino receives them: the only input to
@@ -419,6 +456,8 @@ class Simulator:
             t0 = clock()
             plugin.after_step(now)
             timer.add(f"plugin:{plugin.name}", clock() - t0)
+        if self._frames:
+            self._deliver_frames(now)
         for p in self._periodic:
             p.poll(now, timer)
 
@@ -440,6 +479,9 @@ class Simulator:
             except Exception as err:  # keep closing the others
                 print(f"sim: plugin {type(plugin).__name__} failed to close: {err}")
         self.plugins = []
+        if self._camera_worker is not None:
+            self._camera_worker.close()
+            self._camera_worker = None
         self.bullet.close()
         self._tmp.cleanup()
 

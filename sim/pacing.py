@@ -18,6 +18,7 @@ class Pacer:
         self.clock, self.sleep = clock, sleep
         self._wall0 = clock()
         self._sim0 = 0.0
+        self.behind = rate == 0   # the last wait() found `sim_s` already due (rate 0: always)
 
     def wait(self, sim_s: float) -> None:
         """Returns when wall time has reached the moment `sim_s` is due."""
@@ -25,6 +26,7 @@ class Pacer:
             return
         due = self._wall0 + (sim_s - self._sim0) / self.rate
         now = self.clock()
+        self.behind = due <= now
         if due > now:
             self.sleep(due - now)
         elif now - due > self.max_lag_s:

@@ -12,6 +12,13 @@ are dropped (as with rospy's queue_size, a slow subscriber loses messages, never
 its time; rospy's full queue drops its oldest, this drops the newest). Images are written from their pixel
 buffer (`publish_image`): the serialised header and the bgr bytes go out in one `sendmsg`, with
 no copy of the pixels.
+
+Batches: `publish` only serialises and appends the message to the publisher's batch; `send()`
+writes the whole batch to each subscriber in one `sendmsg`. Each write on a loopback socket is a
+system call that also wakes the subscriber's reader (on another core: an inter-processor
+interrupt, costly in a virtual machine), so a simulator that runs faster than real time sends the
+messages of several of its steps at once (sim_node: `publish_batch_ms`), and the subscriber reads
+them with one wake-up. The byte stream is the same as with one write per message.
 """
 from __future__ import annotations
 
@@ -82,6 +89,8 @@ class FastPublisher:
         self._list: list[_Writer] = []
         self._buff = BytesIO()
         self._seq = 0
+        self._parts: list = []   # the batch: serialised messages (and image pixel buffers) not sent yet
+        self._size = 0
         self.waiting = False   # some subscriber has the rest of a message waiting (flush_pending)
 
     @property
@@ -111,7 +120,8 @@ class FastPublisher:
         b.truncate(0)
         serialize_message(b, self._seq_next(), msg)
         data = b.getvalue()
-        self._write(writers, [data], len(data))
+        self._parts.append(data)
+        self._size += len(data)
 
     def publish_image(self, msg, pixels) -> None:
         """An Image whose `data` is empty, sent with `pixels` (a C-contiguous buffer, e.g. the bgr
@@ -129,7 +139,23 @@ class FastPublisher:
         n = len(view)
         _U32.pack_into(head, 0, len(head) - 4 + n)   # the message's length
         _U32.pack_into(head, len(head) - 4, n)       # the data's length
-        self._write(writers, [head, view], len(head) + n)
+        self._parts += (head, view)   # the view keeps `pixels` alive until sent
+        self._size += len(head) + n
+
+    @property
+    def batched(self) -> bool:
+        """Some message waits in the batch for `send()`."""
+        return bool(self._parts)
+
+    def send(self) -> None:
+        """Writes the batch (every message published since the last send) to each subscriber."""
+        if not self._parts:
+            return
+        parts, size = self._parts, self._size
+        self._parts, self._size = [], 0
+        writers = self._connections()
+        if writers:
+            self._write(writers, parts, size)
 
     def _write(self, writers: list[_Writer], parts: list, size: int) -> None:
         waiting = False

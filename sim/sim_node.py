@@ -66,7 +66,7 @@ class RosAdapter:
         self.outbox.append(out)
 
     def flush(self) -> None:
-        self.flush_pending()
+        """Converts the outbox into messages, into each publisher's batch (sent by `send`)."""
         for out in self.outbox:
             if isinstance(out, ImageOut):
                 img, info = ros_convert.image(out, self._msgs.get(out.topic), pixels=False)
@@ -85,11 +85,14 @@ class RosAdapter:
                 self.pub(out.topic, Collision).publish(ros_convert.collision(out))
         self.outbox.clear()
 
-    def flush_pending(self) -> None:
-        """Sends what full sockets did not take of earlier messages (FastPublisher)."""
+    def send(self) -> None:
+        """Writes every publisher's batch to its subscribers, after what full sockets did not
+        take of earlier messages (FastPublisher)."""
         for p in self._fast:
             if p.waiting:
                 p.flush_pending()
+            if p.batched:
+                p.send()
 
     # ---- commands -------------------------------------------------------------------------
     def on_command(self, kind: str, name: str, values: tuple) -> None:
@@ -131,7 +134,10 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
     next_clock = 0.0
     timer = sim.timer
     clock = timer.clock
+    batch_s = cfg["publish_batch_ms"] * 1e-3
+    batch_since = None   # wall time of the oldest message not sent yet
     adapter.clock_pub.publish(ros_convert.clock(0.0))
+    adapter.send()
     own_clock()
     next_rostime = 0.0
     while not rospy.is_shutdown():
@@ -152,6 +158,13 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
             while next_clock <= t + 1e-9:
                 next_clock += clock_period
             adapter.flush()
+            # keeping its rate, the node sends at once; running behind it (rate 0: always), it
+            # sends the messages of several steps together, at most publish_batch_ms after the first
+            now = clock()
+            batch_since = now if batch_since is None else batch_since
+            if not pacer.behind or now - batch_since >= batch_s:
+                adapter.send()
+                batch_since = None
             timer.add("ros_publish", clock() - t0)
         if meter.wall_since_window() >= rtf_period:
             adapter.rtf_pub.publish(Float64(meter.window(t)))
@@ -175,11 +188,13 @@ def own_clock() -> None:
 def profile_json(sim: Simulator) -> str:
     """/sim/profile: the wall time accumulated per component since the start (sim.timer), with
     the sim time, the wall clock (time.perf_counter), the process's and the main thread's CPU time
-    it was taken at (called on the main thread); two of them give the cost of each component over
-    any window (tests/bench/sim.py)."""
+    it was taken at (called on the main thread) and the camera worker's CPU time; two of them give
+    the cost of each component over any window (tests/bench/sim.py)."""
     snap = sim.timer.snapshot()
+    worker = sim._camera_worker
     return json.dumps({"sim_s": sim.time_s, "clock_s": sim.timer.clock(), "cpu_s": time.process_time(),
-                       "main_thread_cpu_s": time.thread_time(), "steps": sim.steps, **snap})
+                       "main_thread_cpu_s": time.thread_time(), "steps": sim.steps,
+                       "camera_worker_cpu_s": worker.cpu_s() if worker is not None else 0.0, **snap})
 
 
 def main() -> int:

@@ -6,6 +6,7 @@ physics_rate_hz: {default: 200.0, type: float, min: 50.0, max: 2000.0, doc: "fix
 solver_iterations: {default: 20, type: int, min: 1, max: 200, doc: "Bullet constraint solver iterations per step"}
 clock_rate_hz: {default: 100.0, type: float, min: 1.0, max: 2000.0, doc: "/clock publication rate in sim time (also before every sensor message)"}
 rtf_rate_hz: {default: 1.0, type: float, min: 0.1, max: 50.0, doc: "/sim/rtf publication rate in wall time"}
+publish_batch_ms: {default: 10.0, type: float, min: 0.0, max: 100.0, doc: "running behind its rate (rate 0: always), the node sends the messages of several steps in one write per subscriber, at most this long [ms of wall time] after the first of them; each write wakes the subscriber (a system call and a cross-core wake-up, ~50-80 us here), batches cut that cost for both sides. Keeping its rate it sends every step at once. 0 = every step"}
 ground_truth_rate_hz: {default: 50.0, type: float, min: 1.0, max: 1000.0, doc: "/sim/ground_truth/<body> rate"}
 camera_rate_hz: {default: 15.0, type: float, min: 0.1, max: 120.0, doc: "rover camera frame rate"}
 camera_width: {default: 320, type: int, min: 16, max: 3280, doc: "rover camera image width [px]"}
@@ -23,6 +24,8 @@ camera_shot_noise_dn: {default: 0.05, type: float, min: 0.0, max: 5.0, doc: "sho
 camera_exposure_drift: {default: 0.08, type: float, min: 0.0, max: 1.0, doc: "stationary std of the log exposure gain, a seeded Ornstein-Uhlenbeck walk (auto-exposure wandering: +-8 % brightness)"}
 camera_wb_drift: {default: 0.03, type: float, min: 0.0, max: 0.5, doc: "stationary std of each colour channel's log gain, independent seeded walks (auto white balance wandering: +-3 % per channel)"}
 camera_drift_tau_s: {default: 5.0, type: float, min: 0.0, max: 600.0, doc: "time constant of the exposure and white-balance walks [s] (a real AE/AWB settles over seconds); 0 = gains fixed at their first draw"}
+camera_latency_ms: {default: 50.0, type: float, min: 0.0, max: 500.0, doc: "every camera: from a frame's capture (its stamp: the sim time of its pose) to its publication [ms of sim time]. A real camera delivers a frame after the exposure, the sensor's read-out, the ISP and the driver's buffers: tens of ms after mid-exposure (the RPi camera v2 reads a frame out over ~1/30 s in its 30 fps modes; 50 ms is our estimate in that range, not a measurement). It is also the time the camera worker (camera_process) has to render a frame while the simulation steps on. 0 = at once"}
+camera_process: {default: true, type: bool, doc: "render every camera's frames in a worker process beside the simulation (sim/camera_worker.py), the same images bit for bit: the simulator steps on meanwhile and waits only if a frame is not ready when due (camera_latency_ms). false: in the simulator's process"}
 lidar_rate_hz: {default: 10.0, type: float, min: 0.1, max: 100.0, doc: "LIDAR scan rate (RPLIDAR A2: 10 Hz)"}
 lidar_beams: {default: 400, type: int, min: 8, max: 8000, doc: "beams per 360 deg scan"}
 lidar_range_min_m: {default: 0.15, type: float, min: 0.0, doc: "minimum range"}

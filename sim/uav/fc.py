@@ -72,9 +72,9 @@ class FlightController:
         return self.vehicle.time_s
 
     def step(self, dt_s: float) -> None:
-        self.endpoint.update()          # inputs that arrived up to now
+        self.endpoint.receive()         # inputs that arrived up to now (what was due then is sent)
         self.vehicle.step(dt_s)
-        self.endpoint.update()          # telemetry due at the new time
+        self.endpoint.send_due()        # telemetry due at the new time
 
     def run_realtime(self, duration_s: float | None = None, rate: float = 1.0, step_s: float = 0.004) -> None:
         """Steps at `rate` sim seconds per wall second (0 = as fast as possible) until `stop()` or

@@ -311,12 +311,21 @@ class MavlinkEndpoint:
     # ------------------------------------------------------------------ main entry
     def update(self) -> None:
         """Receives and handles what arrived, then sends what is due at the vehicle's sim time."""
+        self.receive()
+        self.send_due()
+
+    def receive(self) -> None:
+        """Receives and handles what arrived up to the vehicle's sim time."""
         now = self.vehicle.time_s
         for lk in self.links.values():
             for data in lk.receive(now):
                 lk.rx_packets += 1
                 lk.last_rx_s = now
                 self._parse(lk, data)
+
+    def send_due(self) -> None:
+        """Sends what is due at the vehicle's sim time: status texts, events, the streams."""
+        now = self.vehicle.time_s
         for sev, text in self.vehicle.take_messages():
             self.statustext(sev, text)
         nav = self.nav

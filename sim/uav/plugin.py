@@ -66,7 +66,8 @@ class UavPlugin(SimPlugin):
         vc.start_position_m = (vc.start_position_m[0], vc.start_position_m[1], vc.ground_z_m)
         self.fc = FlightController(vc, ec)
         # the MAVLink side's share of the plugin's time, apart (sim.timer: "mavlink")
-        self.fc.endpoint.update = sim.timer.timed("mavlink", self.fc.endpoint.update)
+        ep = self.fc.endpoint
+        ep.receive, ep.send_due = (sim.timer.timed("mavlink", f) for f in (ep.receive, ep.send_due))
         p = self.params
         self.body = UavWorldBody(sim, self.fc.vehicle, name, half, p["landing_speed_max_mps"])
         model = CameraModel(p["camera_width"], p["camera_height"], p["camera_hfov_deg"], p["camera_vfov_deg"])

@@ -15,7 +15,8 @@ process joined to its master (run by tests/bench/sim.py, not a benchmark itself)
 The measurement window opens at the first /sim/profile after everything streams (every topic
 seen, mocap frames arriving, the UAV armed in OFFBOARD and airborne) and closes at the first
 /sim/profile at least `--sim-s` sim seconds later. Writes JSON to `--out`: both /sim/profile
-snapshots, messages per topic, mocap frames, MAVLink messages and flight state in the window.
+snapshots, messages per topic, mocap frames, MAVLink messages and flight state in the window,
+and this process's CPU time over it (`clients_cpu_s`).
 
     python tests/bench/_sim_clients.py --qtm-port P --offboard-port P --out FILE [--sim-s 60]
 """
@@ -214,6 +215,7 @@ def main() -> int:
         with lock:
             counts0 = dict(counts)
         state0 = offboard.state()
+        cpu0 = time.process_time()
         while profiles[-1]["sim_s"] < start["sim_s"] + a.sim_s:
             if time.monotonic() > deadline:
                 raise TimeoutError("the window did not close in time")
@@ -223,7 +225,7 @@ def main() -> int:
         with lock:
             counts1 = dict(counts)
         state1 = offboard.state()
-        result.update(start=start, end=end,
+        result.update(start=start, end=end, clients_cpu_s=time.process_time() - cpu0,
                       messages={t: counts1.get(t, 0) - counts0.get(t, 0) for t in topics},
                       offboard_start=state0, offboard_end=state1)
     except TimeoutError as err:

@@ -16,11 +16,16 @@ controller):
    no ROS and no clients (the Rover driven the same way, the UAV idle on the ground), `sim_s`.
 
 Keys: rtf, rtf_engine (sim s per wall s), rtf_cpu, rtf_cpu_engine (sim s per CPU s of the
-simulator's process: what it would reach with a core to itself), sim_s, wall_s, cpu_s,
+simulator's processes, the node and its camera worker: what it would reach with a core to itself;
+cpu_s_node, cpu_s_camera_worker apart), clients_cpu_s (the CPU time of
+the clients' process in the window), rtf_cpu_total (sim s per CPU s of the simulator's processes
+and the clients together: what 1 core would reach for both), sim_s, wall_s, cpu_s,
 cpu_s_main_thread (the full run's window; the rest of cpu_s is the process's other threads:
 QTM sending, rospy's connections), sim_s_engine, wall_s_engine, peak_rss_mb (the simulator
 node), peak_rss_mb_engine (this process), cost_ms_per_sim_s and cost_ms_per_sim_s_engine (wall ms
-per sim s per component: physics, camera:<topic> each camera, lidar, imu, odom, ground_truth,
+per sim s per component: physics, camera:<topic> each camera (with the camera worker: posing the
+scene and sending the request), camera_worker:<topic> (the worker's CPU time rendering), camera_wait
+(waiting for a frame the worker had not finished when due), lidar, imu, odom, ground_truth,
 flight_controller (vehicle model, estimator, controllers, the UAV body in the world), mavlink
 (the FC's MAVLink links, with the handling of what arrives), qtm (capture on the main thread +
 the CPU time of encoding and sending on the server's thread), ros_publish (conversion and publish
@@ -88,7 +93,8 @@ def _costs(wall: dict, calls: dict, sim_s: float, total_wall_s: float) -> tuple[
     if "plugin:qtm" in w:
         w["qtm"] = w.pop("plugin:qtm") + w.get("qtm_send", 0.0)   # qtm_send: the part on its thread
         n["qtm"] = n.pop("plugin:qtm")
-    main_thread = sum(v for k, v in wall.items() if k not in ("qtm_send", "mavlink"))  # nested/other thread
+    main_thread = sum(v for k, v in wall.items()   # not nested, not on another thread or process
+                      if k not in ("qtm_send", "mavlink") and not k.startswith("camera_worker:"))
     w["other"] = max(0.0, total_wall_s - main_thread)
     cost = {k: round(1e3 * v / sim_s, 2) for k, v in sorted(w.items())}
     per_call = {k: round(1e3 * w[k] / n[k], 4) for k in sorted(n) if n[k] and k in w}
@@ -116,9 +122,12 @@ def run_engine(sim_s: float = SIM_S) -> dict:
             drive()
         snap0, t_sim0 = sim.timer.snapshot(), sim.time_s
         t0, c0 = time.perf_counter(), time.process_time()
+        w0 = sim.camera_worker().cpu_s() if cfg["camera_process"] else 0.0
         while sim.time_s < t_sim0 + sim_s - 1e-9:
             drive()
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        if cfg["camera_process"]:
+            cpu += sim.camera_worker().cpu_s() - w0
         snap1, span = sim.timer.snapshot(), sim.time_s - t_sim0
     cost, per_call, calls = _costs(_diff(snap0["wall_s"], snap1["wall_s"]),
                                    _diff(snap0["calls"], snap1["calls"]), span, wall)
@@ -186,9 +195,14 @@ def _run_full(ports: dict[str, int], sim_s: float) -> dict:
     span, wall = end["sim_s"] - start["sim_s"], end["clock_s"] - start["clock_s"]
     cost, per_call, calls = _costs(_diff(start["wall_s"], end["wall_s"]),
                                    _diff(start["calls"], end["calls"]), span, wall)
-    cpu = end["cpu_s"] - start["cpu_s"]
+    worker_cpu = end.get("camera_worker_cpu_s", 0.0) - start.get("camera_worker_cpu_s", 0.0)
+    node_cpu = end["cpu_s"] - start["cpu_s"]
+    cpu = node_cpu + worker_cpu
+    clients_cpu = res["clients_cpu_s"]
     return {"rtf": round(span / wall, 2), "rtf_cpu": round(span / cpu, 2), "sim_s": round(span, 3),
-            "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+            "wall_s": round(wall, 3), "cpu_s": round(cpu, 3), "cpu_s_node": round(node_cpu, 3),
+            "cpu_s_camera_worker": round(worker_cpu, 3), "clients_cpu_s": round(clients_cpu, 3),
+            "rtf_cpu_total": round(span / (cpu + clients_cpu), 2),
             "cpu_s_main_thread": round(end["main_thread_cpu_s"] - start["main_thread_cpu_s"], 3),
             "peak_rss_mb": peak, "cost_ms_per_sim_s": cost, "ms_per_call": per_call, "calls": calls,
             "topic_rates_hz": {t: round(n / span, 2) for t, n in sorted(res["messages"].items())},

@@ -74,12 +74,15 @@ def main() -> int:
     outputs: list = []
     if args.rover:
         agent = "rover1"
-        sim = Simulator(config(world="visionen", motor_timeout_s=0.0, camera_ideal=args.ideal),
+        # camera_latency_ms 0: each image is paired with the poses of its own capture (below)
+        sim = Simulator(config(world="visionen", motor_timeout_s=0.0, camera_ideal=args.ideal,
+                               camera_latency_ms=0.0),
                         sink=outputs.append)
     else:
         agent = "uav1"
         plugin = "sim.uav.plugin:UavPlugin"
         sim = Simulator(config(world="visionen", plugins=[plugin], camera_ideal=args.ideal,
+                               camera_latency_ms=0.0,
                                plugin_params={plugin: {"onboard_port": 0, "gcs_local_port": 0}}),
                         sink=outputs.append)
     try:

@@ -60,7 +60,11 @@ def test_plugin_lifecycle_bodies_and_sensors():
         assert ("uav1/base_link", "uav1/camera") in {(t.parent, t.child) for t in sim.static_transforms}
     assert plugin.calls[-1] == ("close", None)
     images = [o for o in outs if isinstance(o, ImageOut) and o.topic == "/uav1/camera"]
-    assert len(images) == 11 and images[0].bgr.shape == (120, 160, 3) and images[0].frame_id == "uav1/camera"
+    # captured at every 0.1 s from the first step end on, each published camera_latency_ms (50) later:
+    # by t = 1.0 the ten of t <= 0.905, not yet the one of t = 1.0
+    assert cfg["camera_latency_ms"] == 50.0
+    assert [round(o.stamp_s, 3) for o in images] == [0.005] + [round(0.1 * k, 3) for k in range(1, 10)]
+    assert images[0].bgr.shape == (120, 160, 3) and images[0].frame_id == "uav1/camera"
     # the downward camera sees the white floor in the middle of the image
     assert images[-1].bgr[60, 80].min() > 200
     gt = [o for o in outs if isinstance(o, OdomOut) and o.topic == "/sim/ground_truth/uav1"]
