@@ -100,6 +100,22 @@ class Agent:
         nav = self.nav
         if command == TAKE_OFF:
             return take_off_task(nav, nav.c.altitude_m)
+        if command in (SEARCH, TRACK, COLLECT, DELIVER) and not self.airborne():
+            # on the ground (never taken off, or landed by the flight controller's failsafe, e.g.
+            # after a mocap stall): take off first, then the task
+            inner = self._flight_task(command, color, target)
+            return None if inner is None else self._after_take_off(inner)
+        return self._flight_task(command, color, target)
+
+    def _after_take_off(self, inner):
+        ok, msg = yield from take_off_task(self.nav, self.nav.c.altitude_m)
+        if not ok:
+            inner.close()
+            return False, f"take-off first: {msg}"
+        return (yield from inner)
+
+    def _flight_task(self, command, color, target):
+        nav = self.nav
         if command == SEARCH:
             return search_task(nav)
         if command == TRACK:

@@ -43,7 +43,7 @@ EV_CTRL_HPOS, EV_CTRL_VPOS, EV_CTRL_VEL, EV_CTRL_YAW = 1, 2, 4, 8
 @dataclass
 class EstimatorParams:
     max_sample_gap_s: float = 0.2
-    pos_timeout_s: float = 0.5
+    pos_timeout_s: float = 1.0
     pos_noise_m: float = 0.05       # measurement std of an external position sample
     vel_noise_ms: float = 0.1       # measurement std of an external velocity sample (EKF2_EVV_NOISE)
     baro_noise_m: float = 0.10

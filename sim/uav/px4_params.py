@@ -123,7 +123,7 @@ TABLE: dict[str, tuple[str, float, str | None, str]] = {
     "EKF2_MAG_TYPE": ("i", 0, None, "magnetometer fusion type (heading fusion)"),
     "EKF2_EV_GAP_MAX": ("f", 0.2, "estimator.max_sample_gap_s",
                         "not PX4: external position fused only if samples < this apart [s]"),
-    "EKF2_POS_TOUT": ("f", 0.5, "estimator.pos_timeout_s",
+    "EKF2_POS_TOUT": ("f", 1.0, "estimator.pos_timeout_s",
                       "not PX4: horizontal position invalid after no fusion for [s]"),
     # -- system, MAVLink, battery
     "MAV_SYS_ID": ("i", 1, None, "MAVLink system id (set by the configuration's sysid; reboot to change)"),

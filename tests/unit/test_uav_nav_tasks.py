@@ -191,6 +191,20 @@ def test_a_flight_task_fails_when_a_failsafe_lands_the_uav():
     assert run(io, ex, 1.0, until=lambda: h.done.is_set()) and not h.ok
 
 
+def test_a_flight_command_on_the_ground_takes_off_first():
+    io, nav = setup(x=5.0, y=2.0, z=0.0)   # landed, e.g. by the flight controller's failsafe
+    reports: list[Report] = []
+    agent = Agent(nav, reports.append, airborne=lambda: io.z > 0.3, log=lambda s: None)
+    agent.command("collect_supplies", "", (1.0, 4.0, 0.0))
+    for _ in range(int(60.0 / io.dt)):
+        agent.tick()
+        io.step()
+        if any(r.detail == "supplies_collected" for r in reports):
+            break
+    assert [c[1] for c in io.calls][0] == "takeoff"
+    assert reports[-1].detail == "supplies_collected" and reports[-1].task_succeeded
+
+
 def test_the_node_schema_defaults_are_the_logic_defaults():
     from pathlib import Path
 
