@@ -196,6 +196,8 @@ def main(args) -> int:
             signal.signal(s, h)
     state_file = out / "launch" / "mission_state.json"
     bag = out / "mission.bag"
+    if not bag.exists():
+        _recover_bag(bag, env, progress)
     if bag.exists():
         report = write_report(bag, out, world, outcome=outcome, wall_time_s=wall_s, persons=args.persons,
                               extra={"world": world.name, "seed": args.seed, "rate": rate,
@@ -207,6 +209,24 @@ def main(args) -> int:
     else:
         progress.say(f"[mission] no bag was recorded; see {out / 'launch.out'}")
     return 0 if outcome == "complete" else 1
+
+
+def _recover_bag(bag: Path, env: dict, progress) -> None:
+    """A recorder stopped before it closed its bag leaves BAG.active without an index: rosbag's
+    own repair (`rosbag reindex`) rebuilds the index, and the bag gets its final name."""
+    active = bag.with_name(bag.name + ".active")
+    if not active.exists():
+        return
+    progress.say(f"[mission] the recorder left {active.name} unclosed: rosbag reindex")
+    res = subprocess.run(["rosbag", "reindex", "-q", str(active)], env=env, stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    if res.returncode != 0:
+        progress.say(f"[mission] rosbag reindex failed: {res.stdout.strip()[-300:]}")
+        return
+    active.rename(bag)
+    backup = bag.with_name(bag.name + ".orig.active")
+    if backup.exists():
+        backup.unlink()
 
 
 def _free_ports(profile: str) -> list[str]:
