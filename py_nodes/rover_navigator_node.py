@@ -3,7 +3,6 @@
 the pose of TF map → rover1/base_link → /rover1/cmd_vel, with replanning and recoveries;
 /rover1/navigation/status (py_nodes/navigation/navigator.py holds the logic; docs/navigation.md)."""
 import math
-import threading
 
 import actionlib
 import rospy
@@ -51,7 +50,11 @@ def pose_stamped(frame: str, x: float, y: float, yaw: float | None) -> PoseStamp
 class NavigatorNode:
     def __init__(self, p):
         self.p = p
-        self.lock = threading.RLock()
+        self.server = actionlib.SimpleActionServer(p.action_ns, MoveBaseAction, auto_start=False)
+        # one lock for the navigator and the action server: actionlib calls the goal and preempt
+        # callbacks holding its lock, and the control loop calls the server (feedback, results)
+        # holding the navigator's; two locks taken in opposite orders deadlock the node
+        self.lock = self.server.action_server.lock
         self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf)
         self.nav = Navigator(config_from_params(p), planner=self.plan, clear_local=self.clear_local,
@@ -71,7 +74,6 @@ class NavigatorNode:
         rospy.Subscriber(p.global_costmap_topic, OccupancyGrid, self.on_global, queue_size=1)
         rospy.Subscriber(p.local_costmap_topic, OccupancyGrid, self.on_local, queue_size=1)
         rospy.Subscriber(p.simple_goal_topic, PoseStamped, self.on_simple_goal, queue_size=1)
-        self.server = actionlib.SimpleActionServer(p.action_ns, MoveBaseAction, auto_start=False)
         self.server.register_goal_callback(self.on_action_goal)
         self.server.register_preempt_callback(self.on_action_preempt)
         self.server.start()
