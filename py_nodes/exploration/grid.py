@@ -60,6 +60,18 @@ class Grid:
     def known(self) -> np.ndarray:
         return self.data >= 0
 
+    def line_of_sight(self, a: tuple[float, float], b: tuple[float, float], blocking: int = LETHAL) -> bool:
+        """No cell of at least `blocking` on the segment a → b (sampled every half cell; cells
+        outside the grid do not block)."""
+        n = max(1, int(math.ceil(2.0 * math.hypot(b[0] - a[0], b[1] - a[1]) / self.resolution)))
+        t = np.linspace(0.0, 1.0, n + 1)
+        r = self.resolution
+        ix = np.floor((a[0] + (b[0] - a[0]) * t - self.x0) / r).astype(int)
+        iy = np.floor((a[1] + (b[1] - a[1]) * t - self.y0) / r).astype(int)
+        h, w = self.data.shape
+        ok = (ix >= 0) & (ix < w) & (iy >= 0) & (iy < h)
+        return not np.any(self.data[iy[ok], ix[ok]] >= blocking)
+
     def traversable(self) -> np.ndarray:
         """Cells the Rover's centre may cross: known and below the inscribed radius."""
         return (self.data >= 0) & (self.data < INSCRIBED)

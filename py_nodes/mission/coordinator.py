@@ -69,11 +69,18 @@ class Coordinator:
         self.agents: dict[str, AgentReport] = {}
         self.retries: dict[str, int] = {}  # UAV re-tries per command since the last state change
         self.max_retries = 20
+        # a failed UAV task is sent again after 1, 2, 4 ... s (at most 30 s): a task that fails at
+        # once (no plan, a refused setpoint) is not re-sent at the report rate
+        self.retry_base_s, self.retry_max_s = 1.0, 30.0
+        self.pending: tuple[float, Command] | None = None   # (due, command) of the next re-try
         self._state_seen = self.m.state
 
-    def on_report(self, r: AgentReport, now_s: float) -> Outcome:
+    def _state_check(self) -> None:
         if self.m.state != self._state_seen:
-            self._state_seen, self.retries = self.m.state, {}
+            self._state_seen, self.retries, self.pending = self.m.state, {}, None
+
+    def on_report(self, r: AgentReport, now_s: float) -> Outcome:
+        self._state_check()
         prev = self.agents.get(r.name)
         self.agents[r.name] = r
         out = Outcome()
@@ -98,6 +105,12 @@ class Coordinator:
 
     def tick(self, now_s: float) -> Outcome:
         out = Outcome()
+        self._state_check()
+        if self.pending is not None and now_s >= self.pending[0]:
+            cmd = self.pending[1]
+            self.pending = None
+            if self.m.commands.get(UAV) == cmd and self.m.state not in TERMINAL:   # still what it should do
+                out.commands.append(cmd)
         res = self.m.tick(now_s)
         if res is not None:
             out.events.append(("reacquire_failed", self.m.current_color))
@@ -174,11 +187,14 @@ class Coordinator:
             self._apply("takeoff_completed", "", UAV, now, out)
         elif r.name == UAV and cmd is not None and m.state not in (INIT,) + TERMINAL:
             # a UAV task that failed is tried again; a search pattern that ended is flown again
-            if not r.task_succeeded or (cmd.command == "search" and m.state == SEARCH):
+            if cmd.command == "search" and m.state == SEARCH and r.task_succeeded:
+                out.commands.append(cmd)
+            elif not r.task_succeeded:
                 n = self.retries.get(cmd.command, 0)
                 if n < self.max_retries:
                     self.retries[cmd.command] = n + 1
-                    out.commands.append(cmd)
+                    delay = min(self.retry_base_s * 2 ** n, self.retry_max_s)
+                    self.pending = (now + delay, cmd)
         elif r.name == ROVER and cmd is not None and cmd.command == "drive_to_dp" and not r.task_succeeded:
             color = cmd.target_color
             if m.reacquiring_since is not None:

@@ -228,14 +228,18 @@ class RoverAgent:
             return
         rx, ry, ryaw = self.pose
         dist = math.hypot(self.target[0] - rx, self.target[1] - ry)
-        near = dist <= c.wanted_distance_m + c.hold_tolerance_m
-        if near:
+        # in sight of the place: no wall between (a target across a wall is near in a straight
+        # line only; the Rover would wait there with the person out of view)
+        in_sight = self.costmap is None or self.costmap.line_of_sight((rx, ry), self.target)
+        if dist <= c.wanted_distance_m + c.hold_tolerance_m and in_sight:
             # at the place but not seeing the person: look round, then wait for a newer target
             if not self._nav_active and self._look_left > 0:
                 self._look_left -= 1
                 self._send(rx, ry, wrap_pi(ryaw + c.look_around_step_rad), "look_around")
             return
-        goal = follow_goal(self.pose, self.target, (0.0, 0.0), True, self.follow_cfg, self._reach())
+        # in sight: stop at d_w on the line to the place; out of sight: the place itself (as a
+        # chase round a corner), so the Rover ends on the person's side of the wall
+        goal = follow_goal(self.pose, self.target, (0.0, 0.0), in_sight, self.follow_cfg, self._reach())
         if goal is None:
             self.detail = "no free cell near the target"
             return

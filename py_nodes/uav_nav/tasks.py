@@ -302,16 +302,22 @@ class Nav:
             yield
 
     def estimate_target(self, color: str, sources: tuple[str, ...]):
-        """target() for follow(): the freshest usable estimate of `color` from the first source that
-        has one, predicted to now."""
+        """target() for follow(): the freshest usable estimate of `color`, predicted to now — of the
+        first source that sees the person at the moment, else of the first that has one at all (a
+        prediction). `target.seen` says which it was at the last call."""
+        def usable(e, now):
+            return e is not None and not e.lost and now - e.stamp <= self.c.estimate_timeout_s
+
         def target():
             now = self.io.now()
-            for src in sources:
-                e = self.io.person(color, src)
-                if e is not None and not e.lost and now - e.stamp <= self.c.estimate_timeout_s:
-                    x, y = e.at(now, self.c.estimate_horizon_s)
-                    return x, y, e.vx, e.vy
-            return None
+            found = [e for e in (self.io.person(color, src) for src in sources) if usable(e, now)]
+            e = next((e for e in found if e.visible), found[0] if found else None)
+            target.seen = e is not None and e.visible
+            if e is None:
+                return None
+            x, y = e.at(now, self.c.estimate_horizon_s)
+            return x, y, e.vx, e.vy
+        target.seen = False
         return target
 
 
@@ -403,23 +409,27 @@ def _person_near(nav: Nav, radius_m: float) -> bool:
 
 def deliver_task(nav: Nav, color: str, radius_m: float = 0.0,
                  feedback: Callable[[str, float], None] | None = None) -> Task:
-    """TR §6.10: follow the Rover's estimate of the person; within the radius, the deliver signal,
-    never lower than the safety floor (TR §6.7.3)."""
+    """TR §6.10: follow the Rover's estimate of the person (the UAV's own while only it sees the
+    person); within the radius of a person seen now, the deliver signal, never lower than the
+    safety floor (TR §6.7.3)."""
     c, io = nav.c, nav.io
     radius = radius_m if radius_m > 0 else c.delivery_radius_m
-    target = nav.estimate_target(color, ("rover",))
+    # the Rover's estimate while its camera sees the person, else the UAV's own while it does (it
+    # is right above); the signal only where one of them sees the person now, never at a
+    # prediction (a person who walked off out of the Rover's view got the supplies 1.25 m away)
+    target = nav.estimate_target(color, ("rover", "uav"))
     if feedback:
         feedback("navigating", math.nan)
 
     within_since = [None]
 
     def close_enough(pose: Pose, goal, waiting: bool) -> bool:
-        """Within the radius, and either close to the estimate or there for a while: the signal
-        starts well inside the radius, not at its edge."""
+        """Within the radius of a seen person, and either close to the estimate or there for a
+        while: the signal starts well inside the radius, not at its edge."""
         d = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
         if feedback:
             feedback("navigating", d)
-        if waiting or d > radius:
+        if waiting or d > radius or not target.seen:
             within_since[0] = None
             return False
         if within_since[0] is None:

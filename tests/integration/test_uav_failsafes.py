@@ -8,15 +8,12 @@ namespace the test creates). The mocap reaches the node through the test client'
 client's ROS clock), or the FC's own clock on the MAVLink tap."""
 import math
 import os
-import re
-import shutil
 import signal
-import subprocess
 import time
-import uuid
 
 import pytest
 
+from tests.support import netns
 from tests.support.uav_offboard_rig import UavRig
 
 PX4_AUTO_LAND = (4 << 16) | (6 << 24)
@@ -115,43 +112,17 @@ def test_killing_the_offboard_node_lands_by_the_fc_failsafe(rig):
 
 
 # --------------------------------------------------------------------------------- 5 % packet loss
-def _ip(*args):
-    return subprocess.run(["ip", *args], capture_output=True, text=True)
-
-
 @pytest.fixture
 def lossy_netns():
-    if os.geteuid() != 0 or not shutil.which("ip") or not shutil.which("nft"):
-        pytest.skip("network namespaces and nftables need root, iproute2 and nft")
-    ns = f"sar_uav_{uuid.uuid4().hex[:6]}"
-    try:
-        if _ip("netns", "add", ns).returncode or _ip("-n", ns, "link", "set", "lo", "up").returncode:
-            pytest.skip("cannot create a network namespace here")
-        rules = ("table inet sar_loss {\n chain output {\n  type filter hook output priority 0;\n"
-                 "  meta l4proto udp numgen random mod 100 < 5 counter drop\n }\n}\n")
-        out = subprocess.run(["ip", "netns", "exec", ns, "nft", "-f", "-"], input=rules, capture_output=True,
-                             text=True)
-        if out.returncode:
-            pytest.skip(f"nftables not usable: {out.stderr.strip()}")
+    with netns.lossy_netns(5) as ns:
         yield ns
-    finally:
-        _ip("netns", "del", ns)
-
-
-def _dropped(ns) -> int:
-    out = subprocess.run(["ip", "netns", "exec", ns, "nft", "list", "table", "inet", "sar_loss"],
-                         capture_output=True, text=True).stdout
-    m = re.search(r"counter packets (\d+)", out)
-    return int(m.group(1)) if m else -1
 
 
 def test_take_off_and_landing_with_5_percent_udp_loss(lossy_netns, tmp_path):
     """Everything (master, simulator, mocap chain, offboard node, client) in one namespace whose
     loopback drops 5 % of all UDP packets: the MAVLink link both ways (ROS and QTM are TCP)."""
     ns = lossy_netns
-    env = dict(os.environ, ROS_IP="127.0.0.1")
-    env.pop("ROS_HOSTNAME", None)
-    r = UavRig(tmp_path, tap=False, prefix=["ip", "netns", "exec", ns], env=env)
+    r = UavRig(tmp_path, tap=False, prefix=netns.prefix(ns), env=netns.env())
     try:
         r.start()
         r.wait_ready()
@@ -164,7 +135,7 @@ def test_take_off_and_landing_with_5_percent_udp_loss(lossy_netns, tmp_path):
         assert out["ok"], out
         p = out["truth"]
         assert math.hypot(p[0] - site[0], p[1] - site[1]) < 0.2 and p[2] < 0.1, out
-        dropped = _dropped(ns)
+        dropped = netns.dropped(ns)
         print(f"\n5 % UDP loss: {dropped} packets dropped by nftables during the flight")
         assert dropped > 100
     finally:

@@ -3,19 +3,28 @@ with the flight controller behind MAVLink, realistic mocap (QTM server → Quali
 splitter → offboard node), the offboard node, the costmap, the grid planner and uav_agent; the
 Rover's tracker is a stand-in from ground truth (the Rover is not driven; no UAV tracker, camera
 and LIDAR slowed: nothing here uses them, the unit tests cover person_found). One flight, commanded
-as the Base Station does (AgentCommand, the supply actions, /uav1/land): take off, search,
-collect, deliver to the moving blue person, land on the floor, take off, land on the Rover's deck.
-Every figure from the simulator's ground truth (50 Hz), never from the UAV's own estimate."""
+as the Base Station does (AgentCommand, the supply actions, /uav1/land): take off, search, track
+the moving blue person, collect, deliver to it, land on the floor, take off, land on the Rover's
+deck. Where the machine allows (root, iproute2, nft), the whole flight runs in a network namespace
+whose loopback drops 5 % of the UDP packets, so all of it has a lossy MAVLink link
+(tests/support/netns.py). Every figure from the simulator's ground truth (50 Hz), never from the
+UAV's own estimate."""
+import contextlib
 import math
+import os
+import shutil
 
 import numpy as np
 import pytest
 
 from sim.world import load_world
+from tests.support import netns
 from tests.support import uav_mission as um
 
 WORLD = "visionen"
-STEPS = "take_off;search;collect;deliver blue;land_site 3.0,1.5;take_off;land_rover"
+TRACK_S = 30.0
+STEPS = f"take_off;search;track blue {TRACK_S:g};collect;deliver blue;land_site 3.0,1.5;take_off;land_rover"
+LOSSY = os.geteuid() == 0 and bool(shutil.which("ip")) and bool(shutil.which("nft"))
 # real time: at rate 0 on a loaded 2-core machine the mocap chain once stalled > 0.5 s and the
 # FC's position-loss failsafe landed the UAV (docs/uav.md, Tests)
 RATE = 1.0
@@ -23,13 +32,16 @@ RATE = 1.0
 
 @pytest.fixture(scope="module")
 def flight(tmp_path_factory):
-    r = um.run_mission(tmp_path_factory.mktemp("uav_mission"), STEPS, world=WORLD, rate=RATE,
-                       wall_timeout_s=1800.0, light=True)
+    with netns.lossy_netns(5) if LOSSY else contextlib.nullcontext() as ns:
+        r = um.run_mission(tmp_path_factory.mktemp("uav_mission"), STEPS, world=WORLD, rate=RATE,
+                           wall_timeout_s=1800.0, light=True, netns=ns)
+        r["udp_dropped"] = netns.dropped(ns) if ns else None
     sim_s = r["steps"][-1]["t1"] - r["steps"][0]["t0"] if r["steps"] else 0.0
     print(f"planner {r['planner']}; {sim_s:.0f} s sim in {r['wall_s']:.0f} s wall "
           f"(+ {r['launch_wall_s']:.0f} s launch)")
     for s in r["steps"]:
         print(f"  {s['name']} {s['arg']}: ok={s['ok']} {s['message']} ({s['t1'] - s['t0']:.1f} s sim)")
+    print(f"UDP packets dropped by the namespace's 5 % rule: {r['udp_dropped']}")
     if not r.get("ready"):
         print(r["agent_log"], r["offboard_log"])
     return r
@@ -54,6 +66,28 @@ def test_search_covers_95_percent_outside_the_zones_and_never_enters_one(flight)
     # the search was flown at the flight altitude
     z = um.samples(flight, st["t0"] + 3.0, st["t1"])[:, 3]
     assert np.percentile(np.abs(z - 2.0), 95) < 0.15
+
+
+def test_tracking_keeps_above_the_moving_person(flight):
+    st = um.step(flight, "track")
+    assert st["ok"], st["message"]
+    t0 = st["t0"] + 10.0   # the approach from where the search ended
+    d, moved = [], 0.0
+    for s in um.samples(flight, t0, st["t1"])[::10]:
+        p = um.person_at(flight, "blue", s[0])
+        d.append(math.hypot(s[1] - p[0], s[2] - p[1]))
+    a, b = um.person_at(flight, "blue", t0), um.person_at(flight, "blue", st["t1"])
+    moved = math.hypot(b[0] - a[0], b[1] - a[1])
+    print(f"tracking: the person moved {moved:.2f} m; UAV–person horizontal distance median "
+          f"{np.median(d):.3f} m, p90 {np.percentile(d, 90):.3f} m, max {max(d):.3f} m")
+    assert moved > 1.0
+    assert np.median(d) <= 0.3 and np.percentile(d, 90) <= 0.6
+
+
+def test_the_whole_flight_had_a_link_losing_5_percent_of_its_udp_packets(flight):
+    if not LOSSY:
+        pytest.skip("network namespaces and nftables need root, iproute2 and nft")
+    assert flight["udp_dropped"] > 1000, flight["udp_dropped"]
 
 
 def test_collect_and_deliver_reach_the_moving_person_above_the_safety_floor(flight):

@@ -141,8 +141,11 @@ class RosMaster:
         self.procs.stop_all()
 
     # Helpers for nodes that join this master -------------------------------------------------
-    def start_python(self, name: str, script, *args, env: dict | None = None) -> subprocess.Popen:
-        return self.procs.start(name, [VENV_PYTHON, script, *args], env=self.env(**(env or {})))
+    def start_python(self, name: str, script, *args, env: dict | None = None,
+                     prefix: list[str] | None = None) -> subprocess.Popen:
+        """`prefix`: an argv prefix, such as `ip netns exec NS` (tests/support/netns.py)."""
+        argv = [*(prefix or []), VENV_PYTHON, script, *args]
+        return self.procs.start(name, argv, env=self.env(**(env or {})))
 
     def start_cpp(self, name: str, executable: str, *args, env: dict | None = None) -> subprocess.Popen:
         return self.procs.start(name, [DEVEL_LIB / executable, *args], env=self.env(**(env or {})))

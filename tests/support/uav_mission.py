@@ -19,6 +19,7 @@ import numpy as np
 
 from py_nodes.uav_nav.search import CoverageGrid
 from sim.world import load_world
+from tests.support import netns as ns
 from tests.support.launch import LaunchProc
 from tests.support.procs import REPO, RosMaster, free_port, stop_process
 from tests.support.uav_pilot import free_udp_port
@@ -31,11 +32,12 @@ HFOV, VFOV = math.radians(62.2), math.radians(48.8)   # the simulated UAV camera
 
 def run_mission(tmp: Path, steps: str, world: str = "visionen", rate: float = 0.0,
                 wall_timeout_s: float = 600.0, planner_standin: bool | None = None,
-                tap: bool = False, light: bool = False) -> dict:
+                tap: bool = False, light: bool = False, netns: str | None = None) -> dict:
     """Launches, runs the driver's steps, returns its JSON plus `wall_s`, `launch_wall_s`,
     `planner` ("cpp" or "standin") and, with `tap`, the setpoint-to-MAVLink relay's figures
     (tests/support/mavlink_tap.py). `light`: no UAV tracker, the UAV camera at 1 Hz and the Rover's
-    LIDAR at 1 Hz (nothing checked here uses them). Raises if the launch leaves processes running."""
+    LIDAR at 1 Hz (nothing checked here uses them). `netns`: everything, the driver too, runs in
+    that network namespace (tests/support/netns.py). Raises if the launch leaves processes running."""
     tmp = Path(tmp)
     standin = (not PLANNER_BIN.exists()) if planner_standin is None else planner_standin
     fc_port, companion_port = free_udp_port(), free_udp_port()
@@ -47,7 +49,9 @@ def run_mission(tmp: Path, steps: str, world: str = "visionen", rate: float = 0.
                     f"fc_port:={fc_port}", f"offboard_port:={companion_port}",
                     f"gcs_local_port:={free_udp_port()}", f"gcs_port:={free_udp_port()}",
                     f"planner_standin:={str(standin).lower()}", *extra,
-                    *(["tracker:=false", "uav_camera_rate_hz:=1.0", "lidar_rate_hz:=1.0"] if light else []))
+                    *(["tracker:=false", "uav_camera_rate_hz:=1.0", "lidar_rate_hz:=1.0"] if light else []),
+                    prefix=ns.prefix(netns) if netns else None, env=ns.env() if netns else None)
+    pre = ns.prefix(netns) if netns else None
     clients = RosMaster(tmp / "clients")
     out_json, tap_json = tmp / "driver.json", tmp / "tap.json"
     tap_proc = None
@@ -57,13 +61,14 @@ def run_mission(tmp: Path, steps: str, world: str = "visionen", rate: float = 0.
         if tap:
             tap_proc = clients.start_python("tap", SUPPORT / "mavlink_tap.py", str(tap_json),
                                             "--fc-port", fc_port, "--listen-fc", companion_port,
-                                            "--listen-offboard", relay_in, "--offboard-port", ob_port)
+                                            "--listen-offboard", relay_in, "--offboard-port", ob_port,
+                                            prefix=pre)
         lp.wait_output(r"/uav1/uav_agent ready", 240)
         lp.wait_output(r"/uav1/uav_offboard ready", 240)
         launch_wall = time.monotonic() - wall0
         wall1 = time.monotonic()
         proc = clients.start_python("driver", SUPPORT / "uav_mission_driver.py", str(out_json),
-                                    "--steps", steps, "--wall-timeout", str(wall_timeout_s))
+                                    "--steps", steps, "--wall-timeout", str(wall_timeout_s), prefix=pre)
         proc.wait(timeout=wall_timeout_s + 60)
         wall = time.monotonic() - wall1
         print(clients.procs.log("driver")[-3000:])

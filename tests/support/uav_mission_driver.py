@@ -5,8 +5,10 @@
                                             take_off;land_rover" [--step-timeout S] [--wall-timeout S]
 
 Steps: take_off, search, land_rover (AgentCommand on /uav1/command, done at the agent's event),
-collect, deliver COLOR (the actions /uav1/collect_supplies, /uav1/deliver_supplies; the time of
-the "signalling" feedback is recorded), land_site X,Y (the service /uav1/land). Writes JSON: steps
+track COLOR SECONDS (AgentCommand "track" for that long in sim time; ok unless the agent
+reports a failure), collect, deliver COLOR (the actions /uav1/collect_supplies,
+/uav1/deliver_supplies; the time of the "signalling" feedback is recorded), land_site X,Y (the
+service /uav1/land). Writes JSON: steps
 [{name, arg, t0, t1, ok, message, t_signal}], uav [[t, x, y, z, roll, pitch, yaw]], persons
 {color: [[t, x, y]]}, rover [[t, x, y]], events [[t, state, detail]], fc [[t, armed, landed_state,
 mode]], collisions [[t, kind, other]]; t in sim seconds.
@@ -149,6 +151,15 @@ def main() -> int:
                        wall_deadline)
             detail = event([want, f"failed {cmd}"])
             rec_step["ok"], rec_step["message"] = detail == want, detail or "timed out"
+        elif name == "track":
+            color, _, secs = arg.partition(" ")
+            command("track", color)
+            t_end = rospy.get_time() + float(secs)
+            wait_until(lambda t_end=t_end: rospy.get_time() >= t_end or event(["failed track"]),
+                       float(secs) + 10.0, wall_deadline)
+            failed = event(["failed track"])
+            rec_step["ok"] = not failed and rospy.get_time() >= t_end
+            rec_step["message"] = failed or ("tracked" if rec_step["ok"] else "timed out")
         elif name in ("collect", "deliver"):
             client = collect if name == "collect" else deliver
             goal = (CollectSuppliesGoal() if name == "collect"

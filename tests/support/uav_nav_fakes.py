@@ -99,7 +99,8 @@ class PointMassIo:
     v: np.ndarray = field(default_factory=lambda: np.zeros(3))
     cmd: np.ndarray = field(default_factory=lambda: np.zeros(3))
     armed: bool = False
-    persons: dict = field(default_factory=dict)     # (color, source) -> callable t -> (x, y, vx, vy)
+    # (color, source) -> callable t -> (x, y, vx, vy[, visible]) or None (no estimate)
+    persons: dict = field(default_factory=dict)
     rover: tuple | None = (5.0, 4.0)
     supply: tuple | None = (1.0, 4.0)
     calls: list = field(default_factory=list)       # (t, name, request)
@@ -122,11 +123,14 @@ class PointMassIo:
         f = self.persons.get((color, source))
         if f is None:
             return None
-        x, y, vx, vy = f(self.t)
-        return Estimate(x, y, vx, vy, self.t)
+        v = f(self.t)
+        if v is None:
+            return None
+        x, y, vx, vy = v[:4]
+        return Estimate(x, y, vx, vy, self.t, visible=v[4] if len(v) > 4 else True)
 
     def persons_xy(self):
-        return [f(self.t)[:2] for f in self.persons.values()]
+        return [v[:2] for v in (f(self.t) for f in self.persons.values()) if v is not None]
 
     def rover_position(self):
         return None if self.rover is None else (self.rover[0], self.rover[1], 0.06)

@@ -136,4 +136,17 @@ def test_uav_failed_task_and_finished_search_are_sent_again():
     c.on_report(report("uav1", "collect_supplies", busy=True, detail="to the supplies"), 71.0)
     out = c.on_report(report("uav1", "failed", busy=False, ok=False, detail="failed collect_supplies: x"),
                       80.0)
-    assert [(x.agent, x.command) for x in out.commands] == [("uav1", "collect_supplies")]
+    assert out.commands == []                     # not at once: after a back-off
+    assert c.tick(80.5).commands == []
+    assert [(x.agent, x.command) for x in c.tick(81.0).commands] == [("uav1", "collect_supplies")]
+    assert c.tick(81.5).commands == []           # once
+    # failing again: twice the wait
+    c.on_report(report("uav1", "collect_supplies", busy=True, detail="to the supplies"), 81.2)
+    c.on_report(report("uav1", "failed", busy=False, ok=False, detail="failed collect_supplies: y"), 82.0)
+    assert c.tick(83.5).commands == []
+    assert [x.command for x in c.tick(84.0).commands] == ["collect_supplies"]
+    # a re-try that is due after the state changed is dropped
+    c.on_report(report("uav1", "collect_supplies", busy=True, detail="to the supplies"), 84.2)
+    c.on_report(report("uav1", "failed", busy=False, ok=False, detail="failed collect_supplies: z"), 85.0)
+    assert c.command("abort", 85.5).accepted
+    assert [x for x in c.tick(120.0).commands if x.command == "collect_supplies"] == []

@@ -182,3 +182,35 @@ def test_drive_to_dp_looks_round_at_the_target_then_times_out():
     a.step(31.0)
     assert a.state == FAILED and not a.busy and not a.task_succeeded
     assert "not seen" in a.take_events()[-1]
+
+
+def test_drive_to_dp_across_a_wall_goes_round_it_and_looks_only_in_sight():
+    """A target on the far side of a wall, close in a straight line: not "near" (the camera cannot
+    see through the wall); the goal is the target's own side of the wall, reached round its end."""
+    data = np.zeros((60, 80), dtype=np.int16)
+    data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+    data[:45, 40] = 100                     # a wall at x = 4.0 m from y = 0 to 4.5 m
+    ports = FakePorts()
+    a = RoverAgent(default_config(lead_s=0.0), ports)
+    a.on_costmap(costmap_of(Grid(data, 0.1, 0.0, 0.0)))
+    a.on_pose((3.5, 2.0, 0.0))
+    a.on_command(DRIVE_TO_DP, "blue", (4.6, 2.0), 0.0)
+    a.step(0.5)
+    x, y, _, purpose = ports.goals[-1]
+    assert purpose == "drive_to_dp" and x > 4.0, ports.goals   # beyond the wall, not a look-round here
+    assert math.hypot(x - 4.6, y - 2.0) < 0.5
+    # round the end of the wall, in sight of the target: near, so it looks round
+    a.on_nav_done("succeeded")
+    a.on_pose((4.6, 2.9, -math.pi / 2))
+    a.step(1.5)
+    assert ports.goals[-1][3] == "look_around"
+
+
+def test_line_of_sight_on_the_grid():
+    data = np.zeros((20, 20), dtype=np.int16)
+    data[:, 10] = 100
+    g = Grid(data, 0.1, 0.0, 0.0)
+    assert not g.line_of_sight((0.5, 1.0), (1.5, 1.0))
+    assert g.line_of_sight((0.5, 1.0), (0.5, 1.9))
+    assert g.line_of_sight((0.5, 1.0), (5.0, 1.0)) is False      # beyond the grid's end, the wall still
+    assert g.line_of_sight((-1.0, 1.0), (0.5, 1.0))               # outside the grid does not block

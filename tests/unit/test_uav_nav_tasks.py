@@ -106,6 +106,22 @@ def test_collect_then_deliver_to_a_moving_person_within_the_radius_above_the_flo
             assert z >= 0.7 - 1e-9
 
 
+def test_deliver_signals_only_at_a_person_seen_now_not_at_a_stale_prediction():
+    """The Rover lost the person (its estimate a prediction 1.25 m off); the UAV's own camera sees
+    the person only from 12 s on: no signal before, then the signal above the true position."""
+    io, nav = setup(x=5.0, y=2.0, z=2.0)
+    true_xy = (6.0, 5.0)
+    io.persons[("blue", "rover")] = lambda t: (true_xy[0] + 1.25, true_xy[1], 0.0, 0.0, False)
+    io.persons[("blue", "uav")] = lambda t: (*true_xy, 0.0, 0.0, True) if t >= 12.0 else None
+    ex = Executor()
+    h = ex.start("deliver", deliver_task(nav, "blue"))
+    assert run(io, ex, 90.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    sig = [c for c in io.calls if c[1] == "supply_signal"][-1]
+    assert sig[0] >= 12.0
+    at = [r for r in io.trace if r[0] <= sig[0]][-1]
+    assert math.hypot(at[1] - true_xy[0], at[2] - true_xy[1]) <= 0.2
+
+
 def test_land_on_the_floor_and_on_the_rover_and_wait_for_a_person_to_leave():
     io, nav = setup(x=5.0, y=2.0, z=2.0)
     ex = Executor()
