@@ -373,7 +373,20 @@ def _free_display() -> int:
     raise RuntimeError("no free X display number")
 
 
-def take_snapshot(png: Path, env: dict, settle_s: float = 8.0, size=(1280, 900), world: str = "") -> str:
+def take_snapshot(png: Path, env: dict, settle_s: float = 8.0, size=(1280, 900), world: str = "",
+                  attempts: int = 3) -> str:
+    """`_snapshot_once`, again when rviz crashed (rviz 1.14 with Mesa's software GL under Xvfb
+    dies now and then at start, "free(): invalid next size", SIGABRT). Returns "" or the reason
+    the last attempt failed."""
+    why = ""
+    for _ in range(max(1, attempts)):
+        why = _snapshot_once(png, env, settle_s, size, world)
+        if not why.startswith("rviz exited with code -"):
+            return why
+    return why
+
+
+def _snapshot_once(png: Path, env: dict, settle_s: float, size, world: str) -> str:
     """Starts Xvfb and rviz with the shipped config against the master in env (and the marker
     publisher, launch_py/rviz/markers.py), waits `settle_s`, grabs the screen into `png`. Returns ""
     or the reason it failed."""

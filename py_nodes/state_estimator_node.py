@@ -61,6 +61,7 @@ class StateEstimatorNode:
         self.map_pub = (rospy.Publisher(p.map_topic, Odometry, queue_size=20)
                         if mocap and p.map_topic else None)
         self._last_stats = rospy.Time.now()
+        self._last_stamp = -math.inf   # of the last output: tf2 warns of (and drops) a repeated stamp
         self._restarts = 0
         rospy.Subscriber(p.odom_topic, Odometry, self.on_odom, queue_size=50, tcp_nodelay=True)
         rospy.Subscriber(p.imu_topic, Imu, self.on_imu, queue_size=100, tcp_nodelay=True)
@@ -103,6 +104,11 @@ class StateEstimatorNode:
 
     def publish(self, out: Output) -> None:
         p = self.p
+        with self.lock:   # two callbacks' outputs can carry one stamp (both filters' latest);
+            # one far older is a clock that went back (the filters start over), published
+            if self._last_stamp - 1.0 < out.stamp <= self._last_stamp:
+                return
+            self._last_stamp = out.stamp
         stamp = rospy.Time.from_sec(out.stamp)
         tfs = [transform(p.odom_frame, p.base_frame, stamp, out.odom_pose)]
         if out.map_odom is not None:

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Protocol
 
 from py_nodes.exploration.grid import Grid, Reachability
-from py_nodes.rover_agent.follow import FollowConfig, GoalThrottle, follow_goal, holding
+from py_nodes.rover_agent.follow import FollowConfig, FollowGoal, GoalThrottle, follow_goal, holding
 from sar_common.frames import wrap_pi
 from sar_common.params import ParamSchema
 
@@ -25,6 +25,7 @@ SCHEMA = Path(__file__).resolve().parents[1] / "config" / "rover_agent.yaml"
 
 IDLE, MAP_AREA, TRACK, DRIVE_TO_DP, FAILED = "idle", "map_area", "track", "drive_to_dp", "failed"
 COMMANDS = (IDLE, MAP_AREA, TRACK, DRIVE_TO_DP)
+FAR_M = 30.0   # [m] farther than any arena: the search radius of "the reachable place nearest to"
 
 
 class Ports(Protocol):
@@ -239,7 +240,16 @@ class RoverAgent:
             return
         # in sight: stop at d_w on the line to the place; out of sight: the place itself (as a
         # chase round a corner), so the Rover ends on the person's side of the wall
-        goal = follow_goal(self.pose, self.target, (0.0, 0.0), in_sight, self.follow_cfg, self._reach())
+        reach = self._reach()
+        goal = follow_goal(self.pose, self.target, (0.0, 0.0), in_sight, self.follow_cfg, reach)
+        if goal is None and reach is not None:
+            # nothing reachable and mapped near the target yet (another agent saw the person in a
+            # part of the arena the Rover has not mapped): the reachable place nearest to it, from
+            # where the LIDAR maps on towards it
+            g = reach.goal_near(*self.target, radius_m=FAR_M)
+            if g is not None:
+                goal = FollowGoal(g[0], g[1], math.atan2(g[1] - ry, g[0] - rx), "towards", self.target,
+                                  math.hypot(g[0] - self.target[0], g[1] - self.target[1]))
         if goal is None:
             self.detail = "no free cell near the target"
             return

@@ -64,9 +64,11 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         px, py = person_xy[0] + person_v[0] * cfg.lead_s, person_xy[1] + person_v[1] * cfg.lead_s
         dist = math.hypot(px - rx, py - ry)
         if dist < cfg.wanted_distance_m - cfg.reverse_margin_m:
-            # too close (or coming closer): straight back along the line from the person, at
-            # most max_reverse_m
-            back = min(cfg.max_reverse_m, cfg.wanted_distance_m - dist)
+            # too close (or coming closer): straight back along the line from the person, the
+            # longest reverse goal each time: the navigator slows over a goal's last 0.6 m, so a
+            # goal only as far as the missing distance is driven slower than the person walks;
+            # the goal is re-sent as the Rover moves and becomes an approach once d_w is back
+            back = cfg.max_reverse_m
             ux, uy = (rx - px) / max(dist, 1e-6), (ry - py) / max(dist, 1e-6)
             gx, gy, kind = rx + ux * back, ry + uy * back, "reverse"
         else:

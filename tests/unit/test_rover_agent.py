@@ -214,3 +214,19 @@ def test_line_of_sight_on_the_grid():
     assert g.line_of_sight((0.5, 1.0), (0.5, 1.9))
     assert g.line_of_sight((0.5, 1.0), (5.0, 1.0)) is False      # beyond the grid's end, the wall still
     assert g.line_of_sight((-1.0, 1.0), (0.5, 1.0))               # outside the grid does not block
+
+
+def test_drive_to_dp_into_unmapped_space_heads_for_the_nearest_reachable_place():
+    """The UAV saw the person where the Rover has not mapped: no goal cell near the target, so the
+    goal is the reachable cell nearest to it (the map grows from there), not no goal at all."""
+    data = np.full((60, 80), -1, dtype=np.int16)
+    data[:, :40] = 0                        # only the west half mapped
+    data[0, :40] = data[-1, :40] = data[:, 0] = 100
+    ports = FakePorts()
+    a = RoverAgent(default_config(lead_s=0.0), ports)
+    a.on_costmap(costmap_of(Grid(data, 0.1, 0.0, 0.0)))
+    a.on_pose((1.0, 3.0, 0.0))
+    a.on_command(DRIVE_TO_DP, "blue", (7.0, 3.0), 0.0)
+    a.step(0.5)
+    x, y, _, purpose = ports.goals[-1]
+    assert purpose == "drive_to_dp" and 3.0 < x < 4.0 and abs(y - 3.0) < 0.2, ports.goals
