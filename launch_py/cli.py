@@ -227,7 +227,9 @@ def add_mission_parsers(sub) -> None:
                    "possible; default the mission profile's)")
     p.add_argument("--out", metavar="DIR", help="output folder (default runs/mission-DATE-TIME)")
     p.add_argument("--timeout", type=float, default=900.0, help="give up after this many sim seconds")
-    p.add_argument("--persons", type=int, default=2, help="persons to rescue (a mission parameter)")
+    p.add_argument("--persons", type=int, default=None,
+                   help="persons to rescue (a mission parameter the operator gives; default: as many as the "
+                        "simulated world has)")
     p.add_argument("--no-bag", action="store_true", help="do not record mission.bag")
     p.add_argument("--no-snapshot", action="store_true", help="do not take the rviz snapshot (rviz.png)")
     p.add_argument("--profile", default="mission", help="launch profile (name or .py file) with the "

@@ -139,6 +139,15 @@ def main(args) -> int:
     except (WorldError, OSError) as err:
         print(f"sar mission: world {args.world}: {err}", file=sys.stderr)
         return 2
+    if args.persons is None:   # the operator's count for this arena; the mission node is told it
+        args.persons = len(world.persons)
+        if args.persons == 0:
+            print(f"sar mission: world {world.name} has no persons: nothing to rescue, so the mission "
+                  f"could never complete (give --persons N to run it anyway)", file=sys.stderr)
+            return 2
+    if args.persons < 1:
+        print(f"sar mission: --persons {args.persons}: at least 1", file=sys.stderr)
+        return 2
     out = Path(args.out) if args.out else RUNS / f"mission-{_stamp()}"
     out.mkdir(parents=True, exist_ok=True)
     shutil.copy(world.source, out / "world.yaml")

@@ -58,6 +58,7 @@ safety_floor_m: {default: 0.7, type: float, min: 0.0, max: 3.0, doc: "[m] never 
 safety_radius_m: {default: 0.5, type: float, min: 0.0, max: 5.0, doc: "[m] horizontal radius around a person of the safety floor (TR 6.7.3)"}
 land_clear_timeout_s: {default: 20.0, type: float, min: 0.0, max: 600.0, doc: "[s] a landing waits this long for a person to leave the safety radius of the site, then fails"}
 land_on_site: {default: true, type: bool, doc: "the offboard landing is given the site (straight above it, its ground height: the floor or the Rover's deck); false = `here` (the take-off floor)"}
+rover_clearance_m: {default: 0.8, type: float, min: 0.0, max: 5.0, doc: "[m] a floor landing site nearer the Rover than this is moved to this distance from it (the Rover's 0.4 x 0.3 m hull and the UAV's 0.25 m frame with margin: the landing at mission end is above the person the Rover follows)"}
 rover_deck_offset_m: {default: 0.06, type: float, min: 0.0, max: 1.0, doc: "[m] the Rover's deck above its motion-capture origin (hull centre 0.06 m above the floor, deck 0.12 m: docs/sim.md)"}
 setpoint_lookahead_s: {default: 1.0, type: float, min: 0.0, max: 10.0, doc: "[s] velocities are slowed so the point they lead to in this time is allowed: the offboard node's twist_lookahead_s, with which it refuses the others"}
 setpoint_arena_margin_m: {default: 0.35, type: float, min: 0.0, max: 2.0, doc: "[m] ... inside the arena by this (the offboard node's arena_margin_m 0.3 plus 0.05)"}

@@ -104,6 +104,7 @@ class NavConfig:
     land_clear_timeout_s: float = 20.0   # [s] wait this long for a person to leave the landing site
     land_on_site: bool = True            # offboard land with the site (straight above it) or `here`
     rover_deck_offset_m: float = 0.06    # [m] the Rover's deck above its mocap body origin
+    rover_clearance_m: float = 0.8       # [m] a floor landing site at least this far from the Rover
     setpoint_lookahead_s: float = 1.0    # [s] the offboard node refuses a twist leading (in this time)
     setpoint_arena_margin_m: float = 0.35  # [m] ... closer to the arena's edge than its margin or into a zone
     search_axis: str = "auto"
@@ -127,6 +128,7 @@ def nav_config(p) -> NavConfig:
         collect_low_altitude_m=p.collect_low_altitude_m, deliver_low_altitude_m=p.deliver_low_altitude_m,
         low_altitude_margin_m=p.low_altitude_margin_m, land_clear_timeout_s=p.land_clear_timeout_s,
         land_on_site=p.land_on_site, rover_deck_offset_m=p.rover_deck_offset_m,
+        rover_clearance_m=p.rover_clearance_m,
         setpoint_lookahead_s=p.setpoint_lookahead_s, setpoint_arena_margin_m=p.setpoint_arena_margin_m,
         search_axis=p.search_axis,
         sweep=SweepConfig(overlap_m=p.sweep_overlap_m, wall_clearance_m=p.wall_clearance_m,
@@ -445,10 +447,29 @@ def deliver_task(nav: Nav, color: str, radius_m: float = 0.0,
     return call.ok, call.message
 
 
+def clear_of_rover(site: tuple[float, float], rover, clearance_m: float, valid) -> tuple[float, float]:
+    """The site, or if the Rover (x, y, ...) is nearer than `clearance_m`, the allowed point at that
+    distance from the Rover nearest to the site (24 directions; the site itself if none is
+    allowed)."""
+    if rover is None or clearance_m <= 0.0:
+        return site
+    dx, dy = site[0] - rover[0], site[1] - rover[1]
+    if math.hypot(dx, dy) >= clearance_m:
+        return site
+    away = math.atan2(dy, dx) if math.hypot(dx, dy) > 1e-6 else 0.0
+    for k in range(24):   # 0, +15, -15, +30 ... degrees from straight away from the Rover
+        a = away + math.radians(15.0) * ((k + 1) // 2) * (1 if k % 2 else -1)
+        q = (rover[0] + clearance_m * math.cos(a), rover[1] + clearance_m * math.sin(a))
+        if valid(*q):
+            return q
+    return site
+
+
 def land_task(nav: Nav, site: tuple[float, float] | None, on_rover: bool) -> Task:
     """TR §6.9: fly above the site with the planner (on the Rover: above its deck, following it),
     hold there, then the offboard node's landing (descend, land, disarm). No descent while a
-    known person is within the safety radius of the site (TR §6.7.3)."""
+    known person is within the safety radius of the site (TR §6.7.3); a floor site next to the
+    Rover (landing "here" above the person the Rover follows) is moved clear of it."""
     c, io = nav.c, nav.io
     if not io.airborne():
         call = yield from wait(io.call("land", here=True, site=None))
@@ -461,7 +482,7 @@ def land_task(nav: Nav, site: tuple[float, float] | None, on_rover: bool) -> Tas
         if site is None:
             pose = yield from nav.current_pose()
             site = (pose.x, pose.y)
-        fixed = site
+        fixed = clear_of_rover(site, io.rover_position(), c.rover_clearance_m, io.validity)
 
         def target():
             return (fixed[0], fixed[1], 0.0, 0.0)

@@ -48,6 +48,18 @@ def truth_at(bag_path, body, t):
     return best
 
 
+def test_a_world_without_persons_is_refused_unless_persons_are_given(tmp_path):
+    """The persons to rescue default to the world's count (the operator's knowledge of the arena);
+    `empty` has none, so the mission could never complete: refused at once, nothing launched."""
+    p = sar_mission(tmp_path / "run", "--world", "empty")
+    text = finish(p, 60)
+    assert p.returncode == 2 and "has no persons" in text, text
+    assert not (tmp_path / "run").exists()
+    p = sar_mission(tmp_path / "run", "--world", "visionen", "--persons", "0")
+    text = finish(p, 60)
+    assert p.returncode == 2 and "at least 1" in text, text
+
+
 def test_mission_completes_and_reports(tmp_path):
     out = tmp_path / "run"
     p = sar_mission(out)

@@ -12,6 +12,7 @@ from py_nodes.uav_nav.tasks import (
     Executor,
     Nav,
     NavConfig,
+    clear_of_rover,
     collect_task,
     deliver_task,
     land_task,
@@ -145,6 +146,20 @@ def test_land_on_the_floor_and_on_the_rover_and_wait_for_a_person_to_leave():
     h = ex.start("land", land_task(nav3, (3.0, 1.5), on_rover=False))
     assert run(io3, ex, 60.0, until=lambda: h.done.is_set()) and h.ok
     assert [c for c in io3.calls if c[1] == "land"][-1][0] >= 15.0
+
+
+def test_a_floor_landing_next_to_the_rover_moves_clear_of_it():
+    """Landing "here" above the person the Rover follows: the site moves 0.8 m from the Rover,
+    away from it; a site already clear stays."""
+    io, nav = setup(x=5.0, y=2.0, z=2.0)
+    io.rover = (5.3, 2.0)
+    ex = Executor()
+    h = ex.start("land", land_task(nav, None, on_rover=False))
+    assert run(io, ex, 60.0, until=lambda: h.done.is_set()) and h.ok
+    _, _, req = [c for c in io.calls if c[1] == "land"][-1]
+    x, y = req["site"][:2]
+    assert math.hypot(x - 5.3, y - 2.0) == pytest.approx(0.8, abs=1e-6) and x < 5.3
+    assert clear_of_rover((3.0, 1.5), (5.3, 2.0), 0.8, io.validity) == (3.0, 1.5)
 
 
 def test_landing_site_of_a_command():
