@@ -1,6 +1,7 @@
 """`./sar setup`: installs and builds whatever is missing, and nothing else.
 
-Three steps, each skipped when its stamp says it is up to date:
+Three steps, each skipped when its stamp says it is up to date (and before them, the name
+"localhost" made to resolve if it does not, which roslaunch needs):
   1. Debian packages listed in setup/debian-packages.txt (apt-get; `apt-get update` first when
      anything must be installed),
   2. the venv .venv (made with --system-site-packages so Debian's ROS stays visible) with the
@@ -193,10 +194,34 @@ def ensure_build(force: bool = False) -> bool:
     return True
 
 
+HOSTS = Path("/etc/hosts")
+
+
+def ensure_localhost(hosts: Path = HOSTS) -> bool:
+    """roslaunch (and so rostest) resolves the name "localhost" for its local machine; a minimal
+    system (a debootstrap minbase chroot, some containers) may have no /etc/hosts, and then
+    nothing resolves it. Adds the standard loopback entries when the name does not resolve."""
+    import socket
+
+    try:
+        socket.getaddrinfo("localhost", 0)
+        return False
+    except socket.gaierror:
+        pass
+    if os.geteuid() != 0:
+        raise SetupError(f'"localhost" does not resolve (roslaunch needs it): add "127.0.0.1 localhost" '
+                         f"to {hosts} as root")
+    say(f'"localhost" does not resolve: adding the loopback entries to {hosts}')
+    old = hosts.read_text() if hosts.exists() else ""
+    sep = "" if not old or old.endswith("\n") else "\n"
+    hosts.write_text(old + sep + "127.0.0.1\tlocalhost\n::1\tlocalhost ip6-localhost ip6-loopback\n")
+    return True
+
+
 def run(force_build: bool = False, quiet_if_ready: bool = False) -> int:
     t0 = time.monotonic()
     try:
-        did = [ensure_debian_packages(), ensure_venv(), ensure_build(force_build)]
+        did = [ensure_localhost(), ensure_debian_packages(), ensure_venv(), ensure_build(force_build)]
     except SetupError as err:
         print(f"[setup] error: {err}", file=sys.stderr, flush=True)
         return 1

@@ -95,6 +95,7 @@ class RoverAgent:
         self.target: tuple[float, float] | None = None
         self.pose: tuple[float, float, float] | None = None
         self.costmap: Grid | None = None
+        self._reach_cached: Reachability | None = None
         self.own: dict[str, Estimate] = {}
         self.others: dict[tuple[str, str], Estimate] = {}
         self.events: list[str] = []          # not yet published
@@ -184,9 +185,17 @@ class RoverAgent:
         return max(others, key=lambda o: o.stamp) if others else None
 
     def _reach(self) -> Reachability | None:
+        """The goal cells reachable from the Rover. Only the set is used (goal_near), and it is the
+        same from anywhere inside it: computed again when a new costmap comes (1 Hz) or the Rover is
+        outside the last one's set, not at every step (the Python Dijkstra was most of this node's
+        CPU)."""
         if self.costmap is None:
             return None
-        return Reachability(self.costmap, self.pose[:2], self.cfg.goal_max_cost)
+        r = self._reach_cached
+        if r is not None and r.grid is self.costmap and math.isfinite(r.distance_to(*self.pose[:2])):
+            return r
+        self._reach_cached = Reachability(self.costmap, self.pose[:2], self.cfg.goal_max_cost)
+        return self._reach_cached
 
     def _track(self, now: float) -> None:
         e = self._live(now)

@@ -1,7 +1,7 @@
-"""The whole mission on the default world with the real agents: `./sar mission` must complete and
-its report must agree with the ground truth in its bag. A mission takes several minutes of sim time,
-so this test runs only on request (SAR_MISSION_E2E=1, e.g. `SAR_MISSION_E2E=1 ./sar test
-tests/integration/test_mission_e2e.py`) and only when the mission profile has both agents."""
+"""The whole mission on the default world with the real agents, as the README's first command runs
+it: `./sar mission` must complete and its report must agree with the ground truth in its bag
+(persons rescued, estimates within 0.3 m, no no-fly incursion, no collision, every file written).
+About 100 s of sim time, 2-3 min of wall time on 2 cores; SAR_MISSION_E2E=0 leaves it out."""
 import json
 import math
 import os
@@ -21,8 +21,8 @@ def agents_present() -> bool:
     return {"rover_agent", "uav_agent"} <= names
 
 
-pytestmark = pytest.mark.skipif(os.environ.get("SAR_MISSION_E2E") != "1" or not agents_present(),
-                                reason="the whole mission runs on request: SAR_MISSION_E2E=1")
+pytestmark = pytest.mark.skipif(os.environ.get("SAR_MISSION_E2E") == "0" or not agents_present(),
+                                reason="SAR_MISSION_E2E=0, or the mission profile lacks an agent")
 
 
 def truth_track(bag_path, body):
@@ -34,7 +34,7 @@ def truth_track(bag_path, body):
 def test_whole_mission_default_world(tmp_path):
     out = tmp_path / "run"
     p = subprocess.run([str(VENV_PYTHON), "-m", "launch_py.cli", "mission", "--out", str(out), "--timeout",
-                        os.environ.get("SAR_MISSION_E2E_TIMEOUT", "1500")], cwd=REPO,
+                        os.environ.get("SAR_MISSION_E2E_TIMEOUT", "900")], cwd=REPO,
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=7200)
     text = p.stdout.decode(errors="replace")
     r = json.loads((out / "report.json").read_text())

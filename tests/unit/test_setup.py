@@ -81,3 +81,26 @@ def test_setup_help():
     out = subprocess.run(["/usr/bin/python3", str(REPO / "setup" / "sar_setup.py"), "--help"],
                          capture_output=True, text=True)
     assert out.returncode == 0 and "Idempotent" in out.stdout
+
+
+def test_localhost_that_does_not_resolve_gets_its_hosts_entry(tmp_path, monkeypatch):
+    """A minimal system without /etc/hosts: roslaunch cannot resolve "localhost"; set-up adds the
+    loopback entries (as root), names the fix otherwise, and leaves a resolving system alone."""
+    import socket
+
+    hosts = tmp_path / "hosts"
+    hosts.write_text("10.0.0.5 somewhere")
+    assert sar_setup.ensure_localhost(hosts) is False          # this machine resolves it
+    assert hosts.read_text() == "10.0.0.5 somewhere"
+
+    def unresolved(*_a, **_k):
+        raise socket.gaierror(-2, "Name or service not known")
+    monkeypatch.setattr(socket, "getaddrinfo", unresolved)
+    monkeypatch.setattr(os, "geteuid", lambda: 0)
+    assert sar_setup.ensure_localhost(hosts) is True
+    lines = hosts.read_text().splitlines()
+    assert lines[0] == "10.0.0.5 somewhere" and lines[1].split() == ["127.0.0.1", "localhost"]
+    monkeypatch.setattr(os, "geteuid", lambda: 1000)
+    with pytest.raises(sar_setup.SetupError) as err:
+        sar_setup.ensure_localhost(tmp_path / "absent")
+    assert "127.0.0.1 localhost" in str(err.value)
