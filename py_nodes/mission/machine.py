@@ -118,6 +118,9 @@ class MissionMachine:
         self.airborne = False
         self.reacquiring_since: float | None = None
         self.sightings: dict[str, Sighting] = {}
+        # each agent's current estimate of each colour, predictions included (not saved: the
+        # rescue's estimate falls back on the sightings after a restart)
+        self.current: dict[tuple[str, str], Sighting] = {}
         self.persons: dict[str, PersonRecord] = {}
         self.rescued: list[str] = []
         self.timeline: list[dict] = [{"t_s": 0.0, "state": INIT, "event": "start"}]
@@ -148,11 +151,24 @@ class MissionMachine:
     def observe(self, s: Sighting) -> None:
         """A person estimate from an agent's tracker (any state, any agent): remembered. A lost
         track does not overwrite a better one."""
+        if not s.lost:
+            self.current[(s.color, s.agent)] = s
         old = self.sightings.get(s.color)
         if s.lost and old is not None and not old.lost:
             return
         if old is None or s.stamp_s > old.stamp_s:  # stamp_s: time of the last measurement
             self.sightings[s.color] = s
+
+    def best_estimate(self, color: str) -> Sighting | None:
+        """Where the person is now by the agents' trackers: an estimate some camera confirms at the
+        moment, else the one measured most recently (predicted on by its tracker), else the last
+        sighting. Not the last sighting itself: a person walks on after it (0.5 m in 2 s)."""
+        cur = [x for (c, _), x in self.current.items() if c == color]
+        seen = [x for x in cur if x.visible]
+        pick = seen or cur
+        if pick:
+            return max(pick, key=lambda x: x.stamp_s)
+        return self.sightings.get(color)
 
     def note_found(self, color: str, agent: str, now_s: float) -> None:
         """A person seen by an agent, whatever the state (counts as found; the first finder)."""
@@ -238,7 +254,7 @@ class MissionMachine:
             return self._refuse("supplies_delivered", why, now, color, agent)
         rec = self.persons.setdefault(c, PersonRecord(c))
         rec.rescued_at_s = now
-        s = self.sightings.get(c)
+        s = self.best_estimate(c)
         rec.rescue_estimate = (s.x, s.y) if s is not None else None
         self.rescued.append(c)
         self.current_color = ""
