@@ -211,7 +211,11 @@ class RoverAgent:
             self._lost_reported = False
             self.busy = True
         visible = self.own.get(self.color) is e and e.visible
-        if visible and holding(self.pose, (e.x, e.y), self.follow_cfg, self.cfg.camera_hfov_rad):
+        # holding only while the person stays in the band: where it is and where it will be lead_s
+        # ahead (one walking at the Rover must make it back off before it is too close)
+        ahead = (e.x + e.vx * self.cfg.lead_s, e.y + e.vy * self.cfg.lead_s)
+        if visible and all(holding(self.pose, q, self.follow_cfg, self.cfg.camera_hfov_rad)
+                           for q in ((e.x, e.y), ahead)):
             return
         goal = follow_goal(self.pose, (e.x, e.y), (e.vx, e.vy), visible, self.follow_cfg, self._reach())
         if goal is None:

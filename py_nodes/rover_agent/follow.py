@@ -60,10 +60,14 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
                 reach: Reachability | None) -> FollowGoal | None:
     """The goal for this instant, moved to a goal cell of `reach` (None: no such cell near)."""
     rx, ry, _ = rover
-    if visible:
+    near_unseen = not visible and math.hypot(person_xy[0] - rx, person_xy[1] - ry) < \
+        cfg.wanted_distance_m - cfg.reverse_margin_m
+    if visible or near_unseen:
+        # out of view but nearer than d_w: under the camera's view or beside the Rover (it walked
+        # into it), not round a corner; back off from the estimate rather than chase into it
         px, py = person_xy[0] + person_v[0] * cfg.lead_s, person_xy[1] + person_v[1] * cfg.lead_s
         dist = math.hypot(px - rx, py - ry)
-        if dist < cfg.wanted_distance_m - cfg.reverse_margin_m:
+        if dist < cfg.wanted_distance_m - cfg.reverse_margin_m or near_unseen:
             # too close (or coming closer): straight back along the line from the person, the
             # longest reverse goal each time: the navigator slows over a goal's last 0.6 m, so a
             # goal only as far as the missing distance is driven slower than the person walks;
@@ -80,7 +84,8 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         yaw_of = None
     raw = (gx, gy)
     if reach is not None:
-        g = reach.goal_near(gx, gy, cfg.goal_search_radius_m)
+        g = _straight_back(reach, rx, ry, gx, gy) if kind == "reverse" else None
+        g = g or reach.goal_near(gx, gy, cfg.goal_search_radius_m)
         if g is None:
             return None
         gx, gy = g
@@ -89,6 +94,20 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
     else:
         yaw = math.atan2(gy - ry, gx - rx)
     return FollowGoal(gx, gy, yaw, kind, raw, math.hypot(gx - raw[0], gy - raw[1]))
+
+
+def _straight_back(reach: Reachability, rx: float, ry: float, gx: float, gy: float,
+                   min_fraction: float = 0.25) -> tuple[float, float] | None:
+    """A reverse goal on the line straight back: the farthest goal cell along it (down to a
+    quarter of its length). The nearest free cell to the full-length point may lie to the side
+    (next to a wall or a corner), and the navigator turns for such a goal instead of backing off."""
+    n = 8
+    for i in range(n, int(n * min_fraction) - 1, -1):
+        f = i / n
+        g = reach.goal_near(rx + (gx - rx) * f, ry + (gy - ry) * f, 0.0)
+        if g is not None and math.hypot(g[0] - rx, g[1] - ry) > 0.1:
+            return g
+    return None
 
 
 class GoalThrottle:

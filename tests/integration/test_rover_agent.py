@@ -7,9 +7,8 @@ with ground truth:
 - the person is seen again after it turned the corner; no goal sent lies in the inflation (the
   global costmap's value at the goal, in the costmap last published before it, is 0);
 - while the Rover's camera sees the person (after 5 s to settle) the true distance stays within
-  d_w ± 0.3 m in at least 95 % of the images. Known to fall short (70–94 % measured,
-  docs/exploration.md): when the person walks straight at the Rover, the navigator reverses slower
-  than the person walks."""
+  d_w ± 0.3 m in at least 95 % of the images, also when the person turns back and walks straight
+  at the Rover (which backs off before it is too close: docs/exploration.md)."""
 import pytest
 
 from py_nodes.rover_agent.agent import default_config
@@ -46,7 +45,5 @@ def test_follows_round_the_corner_with_goals_outside_the_inflation(run):
     assert goals and all(g["cost"] == 0 for g in goals), [g for g in goals if g["cost"] != 0]
 
 
-@pytest.mark.xfail(strict=False, reason="a person walking at the Rover comes nearer than d_w - 0.3 m: the "
-                   "navigator reverses slower than 0.25 m/s (docs/exploration.md, Limits)")
 def test_keeps_the_wanted_distance_while_visible(run):
     assert run["within_share"] >= 0.95

@@ -107,3 +107,25 @@ def test_holding_at_the_wanted_distance():
     assert holding((0.0, 0.0, 0.0), (1.05, 0.0), CFG, math.radians(62))
     assert not holding((0.0, 0.0, 0.0), (1.5, 0.0), CFG, math.radians(62))
     assert not holding((0.0, 0.0, math.pi / 2), (1.0, 0.0), CFG, math.radians(62))
+
+
+def test_reverse_goal_stays_straight_back_next_to_an_obstacle():
+    """Straight behind the Rover the full-length point is in a corner's inflation, and the nearest
+    free cell to it lies to the side: the goal is the farthest free cell on the line straight
+    back instead (the navigator reverses only for goals behind; it turns for one to the side)."""
+    grid = open_room()
+    data = grid.data.copy()
+    data[:26, 30:32] = 100          # a wall at x = 3.0-3.2 m ending at y = 2.6 m: a corner behind
+    cm = costmap_of(Grid(data, grid.resolution, grid.x0, grid.y0))
+    reach = Reachability(cm, (4.0, 3.0), goal_max_cost=0)
+    g = follow_goal((4.0, 3.0, 0.0), (4.4, 3.0), (0.0, 0.0), True, CFG, reach)
+    assert reach.goal_near(3.1, 3.0, CFG.goal_search_radius_m)[1] > 3.1          # the side cell
+    assert g.kind == "reverse" and g.x < 4.0 - 0.2 and abs(g.y - 3.0) < 0.06, (g.x, g.y)
+
+
+def test_a_person_out_of_view_nearer_than_d_w_is_backed_off_from_not_chased():
+    reach = Reachability(open_room(), (4.0, 3.0), goal_max_cost=0)
+    g = follow_goal((4.0, 3.0, 0.0), (4.3, 3.0), (0.0, 0.0), False, CFG, reach)
+    assert g.kind == "reverse" and g.x < 4.0
+    g = follow_goal((4.0, 3.0, 0.0), (6.0, 3.0), (0.0, 0.0), False, CFG, reach)
+    assert g.kind == "chase"
