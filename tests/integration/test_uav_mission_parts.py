@@ -72,7 +72,7 @@ def test_tracking_keeps_above_the_moving_person(flight):
     st = um.step(flight, "track")
     assert st["ok"], st["message"]
     t0 = st["t0"] + 10.0   # the approach from where the search ended
-    d, moved = [], 0.0
+    d = []
     for s in um.samples(flight, t0, st["t1"])[::10]:
         p = um.person_at(flight, "blue", s[0])
         d.append(math.hypot(s[1] - p[0], s[2] - p[1]))
