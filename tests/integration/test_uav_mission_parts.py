@@ -5,14 +5,11 @@ Rover's tracker is a stand-in from ground truth (the Rover is not driven; no UAV
 and LIDAR slowed: nothing here uses them, the unit tests cover person_found). One flight, commanded
 as the Base Station does (AgentCommand, the supply actions, /uav1/land): take off, search, track
 the moving blue person, collect, deliver to it, land on the floor, take off, land on the Rover's
-deck. Where the machine allows (root, iproute2, nft), the whole flight runs in a network namespace
-whose loopback drops 5 % of the UDP packets, so all of it has a lossy MAVLink link
-(tests/support/netns.py). Every figure from the simulator's ground truth (50 Hz), never from the
-UAV's own estimate."""
-import contextlib
+deck. Where the machine allows (root, iproute2, nft, namespaces), the whole flight runs in a
+network namespace whose loopback drops 5 % of the UDP packets, so all of it has a lossy MAVLink
+link (tests/support/netns.py); elsewhere it flies without loss and the loss test says why it
+skips. Every figure from the simulator's ground truth (50 Hz), never from the UAV's own estimate."""
 import math
-import os
-import shutil
 
 import numpy as np
 import pytest
@@ -24,7 +21,6 @@ from tests.support import uav_mission as um
 WORLD = "visionen"
 TRACK_S = 30.0
 STEPS = f"take_off;search;track blue {TRACK_S:g};collect;deliver blue;land_site 3.0,1.5;take_off;land_rover"
-LOSSY = os.geteuid() == 0 and bool(shutil.which("ip")) and bool(shutil.which("nft"))
 # real time: at rate 0 on a loaded 2-core machine the mocap chain once stalled > 0.5 s and the
 # FC's position-loss failsafe landed the UAV (docs/uav.md, Tests)
 RATE = 1.0
@@ -32,10 +28,11 @@ RATE = 1.0
 
 @pytest.fixture(scope="module")
 def flight(tmp_path_factory):
-    with netns.lossy_netns(5) if LOSSY else contextlib.nullcontext() as ns:
+    with netns.lossy_netns(5, skip=False) as ns:
         r = um.run_mission(tmp_path_factory.mktemp("uav_mission"), STEPS, world=WORLD, rate=RATE,
                            wall_timeout_s=1800.0, light=True, netns=ns)
         r["udp_dropped"] = netns.dropped(ns) if ns else None
+        r["no_loss_because"] = netns.why_not[0]
     sim_s = r["steps"][-1]["t1"] - r["steps"][0]["t0"] if r["steps"] else 0.0
     print(f"planner {r['planner']}; {sim_s:.0f} s sim in {r['wall_s']:.0f} s wall "
           f"(+ {r['launch_wall_s']:.0f} s launch)")
@@ -85,8 +82,8 @@ def test_tracking_keeps_above_the_moving_person(flight):
 
 
 def test_the_whole_flight_had_a_link_losing_5_percent_of_its_udp_packets(flight):
-    if not LOSSY:
-        pytest.skip("network namespaces and nftables need root, iproute2 and nft")
+    if flight["udp_dropped"] is None:
+        pytest.skip(f"flown without loss: {flight['no_loss_because']}")
     assert flight["udp_dropped"] > 1000, flight["udp_dropped"]
 
 

@@ -16,23 +16,40 @@ def _ip(*args) -> subprocess.CompletedProcess:
 
 
 @contextmanager
-def lossy_netns(loss_percent: int = 5):
-    """Yields the namespace's name; deletes it afterwards."""
-    if os.geteuid() != 0 or not shutil.which("ip") or not shutil.which("nft"):
-        pytest.skip("network namespaces and nftables need root, iproute2 and nft")
+def lossy_netns(loss_percent: int = 5, skip: bool = True):
+    """Yields the namespace's name and deletes it afterwards. Where one cannot be made, skips the
+    test (`skip`) or yields None with the reason in `why_not[0]`."""
+    why_not[0] = ""
     ns = f"sar_loss_{uuid.uuid4().hex[:6]}"
+
+    def unavailable(reason):
+        if skip:
+            pytest.skip(reason)
+        why_not[0] = reason
+
+    if os.geteuid() != 0 or not shutil.which("ip") or not shutil.which("nft"):
+        unavailable("network namespaces and nftables need root, iproute2 and nft")
+        yield None
+        return
     try:
         if _ip("netns", "add", ns).returncode or _ip("-n", ns, "link", "set", "lo", "up").returncode:
-            pytest.skip("cannot create a network namespace here")
+            unavailable("cannot create a network namespace here")
+            yield None
+            return
         rules = ("table inet sar_loss {\n chain output {\n  type filter hook output priority 0;\n"
                  f"  meta l4proto udp numgen random mod 100 < {int(loss_percent)} counter drop\n }}\n}}\n")
         out = subprocess.run(["ip", "netns", "exec", ns, "nft", "-f", "-"], input=rules, capture_output=True,
                              text=True)
         if out.returncode:
-            pytest.skip(f"nftables not usable: {out.stderr.strip()}")
+            unavailable(f"nftables not usable: {out.stderr.strip()}")
+            yield None
+            return
         yield ns
     finally:
         _ip("netns", "del", ns)
+
+
+why_not = [""]   # why the last lossy_netns(skip=False) yielded None
 
 
 def prefix(ns: str) -> list[str]:
