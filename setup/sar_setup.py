@@ -1,7 +1,7 @@
 """`./sar setup`: installs and builds whatever is missing, and nothing else.
 
-Three steps, each skipped when its stamp says it is up to date (and before them, the name
-"localhost" made to resolve if it does not, which roslaunch needs):
+Three steps, each skipped when its stamp says it is up to date (and before them, "localhost" and
+the host's own name made to resolve if they do not, which roslaunch needs):
   1. Debian packages listed in setup/debian-packages.txt (apt-get; `apt-get update` first when
      anything must be installed),
   2. the venv .venv (made with --system-site-packages so Debian's ROS stays visible) with the
@@ -198,23 +198,37 @@ HOSTS = Path("/etc/hosts")
 
 
 def ensure_localhost(hosts: Path = HOSTS) -> bool:
-    """roslaunch (and so rostest) resolves the name "localhost" for its local machine; a minimal
-    system (a debootstrap minbase chroot, some containers) may have no /etc/hosts, and then
-    nothing resolves it. Adds the standard loopback entries when the name does not resolve."""
+    """roslaunch (and so rostest) resolves "localhost" for its local machine and the host's own
+    name for its server's URI; a minimal system (a debootstrap minbase chroot, some containers)
+    may have no /etc/hosts, and then neither resolves. Adds the entries a Debian installation
+    writes (127.0.0.1 localhost, 127.0.1.1 HOSTNAME) for the names that do not resolve."""
     import socket
 
-    try:
-        socket.getaddrinfo("localhost", 0)
+    def resolves(name: str) -> bool:
+        try:
+            socket.getaddrinfo(name, 0)
+            return True
+        except (socket.gaierror, UnicodeError):
+            return False
+
+    host = socket.gethostname()
+    missing, lines = [], []
+    if not resolves("localhost"):
+        missing.append("localhost")
+        lines += ["127.0.0.1\tlocalhost", "::1\tlocalhost ip6-localhost ip6-loopback"]
+    if host and host != "localhost" and not resolves(host):
+        missing.append(host)
+        lines.append(f"127.0.1.1\t{host}")
+    if not lines:
         return False
-    except socket.gaierror:
-        pass
+    names = " and ".join(f'"{n}"' for n in missing)
     if os.geteuid() != 0:
-        raise SetupError(f'"localhost" does not resolve (roslaunch needs it): add "127.0.0.1 localhost" '
-                         f"to {hosts} as root")
-    say(f'"localhost" does not resolve: adding the loopback entries to {hosts}')
+        fix = "; ".join(ln.replace("\t", " ") for ln in lines)
+        raise SetupError(f"{names} not resolved (roslaunch needs it): add {fix} to {hosts} as root")
+    say(f"{names} not resolved: adding {len(lines)} line(s) to {hosts}")
     old = hosts.read_text() if hosts.exists() else ""
     sep = "" if not old or old.endswith("\n") else "\n"
-    hosts.write_text(old + sep + "127.0.0.1\tlocalhost\n::1\tlocalhost ip6-localhost ip6-loopback\n")
+    hosts.write_text(old + sep + "\n".join(lines) + "\n")
     return True
 
 

@@ -15,6 +15,8 @@ SUITES = sorted((REPO / "tests" / "rostest").glob("*.test"))
 
 def run_suite(path, home):
     env = dict(os.environ, ROS_HOME=str(home), ROS_LOG_DIR=str(home / "log"))
+    if not env.get("ROS_IP") and not env.get("ROS_HOSTNAME"):   # loopback only, whatever the host's name
+        env["ROS_IP"] = "127.0.0.1"
     p = subprocess.run(["rostest", "--text", str(path)], cwd=REPO, env=env, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, timeout=600, start_new_session=True)
     return p.returncode, p.stdout.decode(errors="replace")

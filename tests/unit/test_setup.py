@@ -84,23 +84,36 @@ def test_setup_help():
 
 
 def test_localhost_that_does_not_resolve_gets_its_hosts_entry(tmp_path, monkeypatch):
-    """A minimal system without /etc/hosts: roslaunch cannot resolve "localhost"; set-up adds the
-    loopback entries (as root), names the fix otherwise, and leaves a resolving system alone."""
+    """A minimal system without /etc/hosts: roslaunch cannot resolve "localhost" nor the host's
+    name; set-up adds Debian's entries for the names that do not resolve (as root), names the fix
+    otherwise, and leaves a resolving system alone."""
     import socket
 
     hosts = tmp_path / "hosts"
     hosts.write_text("10.0.0.5 somewhere")
-    assert sar_setup.ensure_localhost(hosts) is False          # this machine resolves it
+    real = socket.getaddrinfo
+    monkeypatch.setattr(socket, "gethostname", lambda: "localhost")
+    assert sar_setup.ensure_localhost(hosts) is False          # this machine resolves localhost
     assert hosts.read_text() == "10.0.0.5 somewhere"
 
-    def unresolved(*_a, **_k):
-        raise socket.gaierror(-2, "Name or service not known")
-    monkeypatch.setattr(socket, "getaddrinfo", unresolved)
+    unresolved = {"localhost", "rig7"}
+
+    def getaddrinfo(name, *a, **k):
+        if name in unresolved:
+            raise socket.gaierror(-2, "Name or service not known")
+        return real(name, *a, **k)
+    monkeypatch.setattr(socket, "getaddrinfo", getaddrinfo)
+    monkeypatch.setattr(socket, "gethostname", lambda: "rig7")
     monkeypatch.setattr(os, "geteuid", lambda: 0)
     assert sar_setup.ensure_localhost(hosts) is True
-    lines = hosts.read_text().splitlines()
-    assert lines[0] == "10.0.0.5 somewhere" and lines[1].split() == ["127.0.0.1", "localhost"]
+    lines = [ln.split() for ln in hosts.read_text().splitlines()]
+    assert lines[0] == ["10.0.0.5", "somewhere"]
+    assert ["127.0.0.1", "localhost"] in lines and ["127.0.1.1", "rig7"] in lines
+    unresolved.discard("localhost")                   # only the host name missing: only its line
+    hosts2 = tmp_path / "hosts2"
+    assert sar_setup.ensure_localhost(hosts2) is True
+    assert hosts2.read_text().split() == ["127.0.1.1", "rig7"]
     monkeypatch.setattr(os, "geteuid", lambda: 1000)
     with pytest.raises(sar_setup.SetupError) as err:
         sar_setup.ensure_localhost(tmp_path / "absent")
-    assert "127.0.0.1 localhost" in str(err.value)
+    assert "127.0.1.1 rig7" in str(err.value)
