@@ -161,13 +161,12 @@ class MissionMachine:
 
     def best_estimate(self, color: str) -> Sighting | None:
         """Where the person is now by the agents' trackers: an estimate some camera confirms at the
-        moment, else the one measured most recently (predicted on by its tracker), else the last
-        sighting. Not the last sighting itself: a person walks on after it (0.5 m in 2 s)."""
-        cur = [x for (c, _), x in self.current.items() if c == color]
-        seen = [x for x in cur if x.visible]
-        pick = seen or cur
-        if pick:
-            return max(pick, key=lambda x: x.stamp_s)
+        moment, else the last sighting. Not a tracker's prediction: over the 4-5 s of a supply
+        signal a person who turned round was 0.72 m from the prediction, against at most 0.49 m from
+        the last sighting (two benchmarks of 10 missions)."""
+        seen = [x for (c, _), x in self.current.items() if c == color and x.visible]
+        if seen:
+            return max(seen, key=lambda x: x.stamp_s)
         return self.sightings.get(color)
 
     def note_found(self, color: str, agent: str, now_s: float) -> None:

@@ -103,17 +103,15 @@ def test_supplies_delivered_last_to_complete():
     assert m.persons["blue"].rescue_estimate == (3.0, 2.0)
 
 
-def test_rescue_estimate_is_where_the_trackers_put_the_person_now():
-    """The Rover saw blue last at 94 s (3.8, 7.0) and its tracker predicts it on; the UAV's
-    tracker has an older prediction: the rescue's estimate is the Rover's current one, not the
-    last sighting (the person walked 0.5 m on). A camera that sees the person at the moment wins."""
+def test_rescue_estimate_is_a_camera_s_estimate_now_else_the_last_sighting():
+    """The Rover saw blue last at 94 s (3.8, 7.0) and its tracker predicts it on: no camera sees it,
+    so the rescue's estimate is the last sighting, not the prediction; a camera that sees the
+    person at the moment wins."""
     m = machine_in(mm.DELIVER_SUPPLIES, persons=1)
     m.observe(Sighting("blue", "uav1", 3.6, 6.9, 80.0, visible=False))
     m.observe(Sighting("blue", "rover1", 3.8, 7.0, 94.0, visible=True))
     m.observe(Sighting("blue", "rover1", 4.28, 7.11, 94.0, visible=False))   # predicted at 96 s
-    m.observe(Sighting("blue", "uav1", 3.8, 6.86, 80.0, visible=False))
-    assert m.sightings["blue"].x == 3.8                       # the last sighting stays where it was
-    assert (m.best_estimate("blue").x, m.best_estimate("blue").y) == (4.28, 7.11)
+    assert (m.best_estimate("blue").x, m.best_estimate("blue").y) == (3.8, 7.0)
     m.observe(Sighting("blue", "uav1", 4.3, 7.2, 96.0, visible=True))
     assert m.best_estimate("blue").agent == "uav1"
     m.handle("supplies_delivered", 96.3, "blue")
