@@ -184,18 +184,25 @@ def test_drive_to_dp_looks_round_at_the_target_then_times_out():
     assert "not seen" in a.take_events()[-1]
 
 
+def driving_to(data: np.ndarray, pose, target) -> tuple[RoverAgent, FakePorts]:
+    """An agent on the costmap of `data` (10 cm cells) at `pose`, told drive_to_dp blue at `target`
+    and stepped once."""
+    ports = FakePorts()
+    a = RoverAgent(default_config(lead_s=0.0), ports)
+    a.on_costmap(costmap_of(Grid(data, 0.1, 0.0, 0.0)))
+    a.on_pose(pose)
+    a.on_command(DRIVE_TO_DP, "blue", target, 0.0)
+    a.step(0.5)
+    return a, ports
+
+
 def test_drive_to_dp_across_a_wall_goes_round_it_and_looks_only_in_sight():
     """A target on the far side of a wall, close in a straight line: not "near" (the camera cannot
     see through the wall); the goal is the target's own side of the wall, reached round its end."""
     data = np.zeros((60, 80), dtype=np.int16)
     data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
     data[:45, 40] = 100                     # a wall at x = 4.0 m from y = 0 to 4.5 m
-    ports = FakePorts()
-    a = RoverAgent(default_config(lead_s=0.0), ports)
-    a.on_costmap(costmap_of(Grid(data, 0.1, 0.0, 0.0)))
-    a.on_pose((3.5, 2.0, 0.0))
-    a.on_command(DRIVE_TO_DP, "blue", (4.6, 2.0), 0.0)
-    a.step(0.5)
+    a, ports = driving_to(data, (3.5, 2.0, 0.0), (4.6, 2.0))
     x, y, _, purpose = ports.goals[-1]
     assert purpose == "drive_to_dp" and x > 4.0, ports.goals   # beyond the wall, not a look-round here
     assert math.hypot(x - 4.6, y - 2.0) < 0.5
@@ -222,11 +229,6 @@ def test_drive_to_dp_into_unmapped_space_heads_for_the_nearest_reachable_place()
     data = np.full((60, 80), -1, dtype=np.int16)
     data[:, :40] = 0                        # only the west half mapped
     data[0, :40] = data[-1, :40] = data[:, 0] = 100
-    ports = FakePorts()
-    a = RoverAgent(default_config(lead_s=0.0), ports)
-    a.on_costmap(costmap_of(Grid(data, 0.1, 0.0, 0.0)))
-    a.on_pose((1.0, 3.0, 0.0))
-    a.on_command(DRIVE_TO_DP, "blue", (7.0, 3.0), 0.0)
-    a.step(0.5)
+    _, ports = driving_to(data, (1.0, 3.0, 0.0), (7.0, 3.0))
     x, y, _, purpose = ports.goals[-1]
     assert purpose == "drive_to_dp" and 3.0 < x < 4.0 and abs(y - 3.0) < 0.2, ports.goals
