@@ -53,6 +53,10 @@ delivery_aim_m: {default: 0.08, type: float, min: 0.0, max: 2.0, doc: "[m] the d
 delivery_dwell_s: {default: 1.5, type: float, min: 0.0, max: 60.0, doc: "[s] ... or after this long within delivery_radius_m"}
 collect_low_altitude_m: {default: 1.0, type: float, min: 0.2, max: 3.0, doc: "[m] lowest point of the collect signal (TR 6.10: one metre)"}
 deliver_low_altitude_m: {default: 1.0, type: float, min: 0.2, max: 3.0, doc: "[m] lowest point of the deliver signal (TR 6.10: one metre; never under safety_floor_m + low_altitude_margin_m)"}
+deliver_hover_s: {default: 1.0, type: float, min: 0.0, max: 30.0, doc: "[s] hover at the deliver signal's lowest point (TR 6.10: one second)"}
+deliver_signal_follows: {default: true, type: bool, doc: "the deliver signal is flown here on velocity setpoints, following the person down, through the hover and back up (a person walks ~1 m in a signal); false = the offboard node's supply_signal service at a fixed point"}
+signal_tolerance_m: {default: 0.05, type: float, min: 0.01, max: 0.5, doc: "[m] a following signal's descent and climb end this close to their height"}
+signal_timeout_s: {default: 15.0, type: float, min: 1.0, max: 120.0, doc: "[s] each phase of a following signal fails after this long"}
 low_altitude_margin_m: {default: 0.1, type: float, min: 0.0, max: 1.0, doc: "[m] above the safety floor for a descent's overshoot (the FC's height loop overshoots by < 5 cm, docs/flight_controller.md)"}
 safety_floor_m: {default: 0.7, type: float, min: 0.0, max: 3.0, doc: "[m] never below this within safety_radius_m of a person (TR 6.7.3)"}
 safety_radius_m: {default: 0.5, type: float, min: 0.0, max: 5.0, doc: "[m] horizontal radius around a person of the safety floor (TR 6.7.3)"}

@@ -100,6 +100,10 @@ class NavConfig:
     delivery_dwell_s: float = 1.5        # [s] ... or after this long within the radius
     collect_low_altitude_m: float = 1.0  # TR 6.10: descend to 1 m
     deliver_low_altitude_m: float = 1.0
+    deliver_hover_s: float = 1.0         # TR 6.10: hover one second at the low altitude
+    deliver_signal_follows: bool = True  # the deliver signal follows the person (else the offboard service)
+    signal_tolerance_m: float = 0.05     # [m] a following signal's phase ends this close to its height
+    signal_timeout_s: float = 15.0       # [s] ... or fails after this long
     low_altitude_margin_m: float = 0.1   # [m] above the safety floor, for the descent's overshoot
     land_clear_timeout_s: float = 20.0   # [s] wait this long for a person to leave the landing site
     land_on_site: bool = True            # offboard land with the site (straight above it) or `here`
@@ -126,6 +130,8 @@ def nav_config(p) -> NavConfig:
         settle_speed_mps=p.settle_speed_mps, delivery_radius_m=p.delivery_radius_m,
         delivery_aim_m=p.delivery_aim_m, delivery_dwell_s=p.delivery_dwell_s,
         collect_low_altitude_m=p.collect_low_altitude_m, deliver_low_altitude_m=p.deliver_low_altitude_m,
+        deliver_hover_s=p.deliver_hover_s, deliver_signal_follows=p.deliver_signal_follows,
+        signal_tolerance_m=p.signal_tolerance_m, signal_timeout_s=p.signal_timeout_s,
         low_altitude_margin_m=p.low_altitude_margin_m, land_clear_timeout_s=p.land_clear_timeout_s,
         land_on_site=p.land_on_site, rover_deck_offset_m=p.rover_deck_offset_m,
         rover_clearance_m=p.rover_clearance_m,
@@ -168,8 +174,11 @@ class Nav:
         self.last_velocity = (vx, vy, vz)
         self.io.velocity(vx, vy, vz)
 
-    def z_ref(self, pose: Pose) -> float:
-        return safe_altitude(self.c.altitude_m, pose.x, pose.y, self.io.persons_xy(), self.c.safety,
+    def z_ref(self, pose: Pose, altitude_m: float | None = None) -> float:
+        """The altitude to fly at (the flight altitude unless given), raised to the safety floor
+        near a known person (TR 6.7.3)."""
+        z = self.c.altitude_m if altitude_m is None else altitude_m
+        return safe_altitude(z, pose.x, pose.y, self.io.persons_xy(), self.c.safety,
                              self.c.low_altitude_margin_m)
 
     def hover(self, pose: Pose, at: tuple[float, float] | None = None) -> None:
@@ -254,12 +263,14 @@ class Nav:
     def follow(self, target: Callable[[], tuple[float, float, float, float] | None],
                 done: Callable[[Pose, tuple[float, float], bool], bool] | None = None,
                 speed_mps: float | None = None,
-                into_inflation: bool = False) -> Generator[None, None, tuple[float, float]]:
+                into_inflation: bool = False,
+                altitude: Callable[[], float] | None = None) -> Generator[None, None, tuple[float, float]]:
         """Follows a moving goal target() = (x, y, vx, vy) (None: hover): straight at it while the
         straight line is allowed, else along a plan re-made every replan period or when the goal
         moved; a goal in a no-fly zone is replaced by the nearest allowed point (TR 6.6.2), where
         the UAV waits (with `into_inflation`, only a goal in a zone itself: a landing site next to a
-        wall). Returns when done(pose, goal, waiting) says so (never if done is None)."""
+        wall). `altitude()` (default: the flight altitude) is the height to fly at, read every step.
+        Returns when done(pose, goal, waiting) says so (never if done is None)."""
         c, v = self.c, self.io.validity
         speed = speed_mps or c.follow_speed_mps
         pp = PurePursuit(_with(c.pursuit, speed_mps=speed, goal_tolerance_m=0.0))
@@ -268,6 +279,8 @@ class Nav:
             pose = yield from self.current_pose()
             t = target()
             if t is None:
+                if altitude is not None and self.hold_point is not None:
+                    self.hold_point = (*self.hold_point[:2], self.z_ref(pose, altitude()))
                 self.hover(pose)
                 yield
                 continue
@@ -299,7 +312,7 @@ class Nav:
                         self.hover(pose)
                         yield
                         continue
-            cmd = pp.step(pose.x, pose.y, pose.z, self.z_ref(pose), gvel)
+            cmd = pp.step(pose.x, pose.y, pose.z, self.z_ref(pose, altitude() if altitude else None), gvel)
             self.send(pose, cmd.vx, cmd.vy, cmd.vz)
             yield
 
@@ -439,12 +452,67 @@ def deliver_task(nav: Nav, color: str, radius_m: float = 0.0,
         return d <= min(c.delivery_aim_m, radius) or io.now() - within_since[0] >= c.delivery_dwell_s
 
     yield from nav.follow(target, close_enough)
-    if feedback:
-        feedback("signalling", 0.0)
     low = safe_low_altitude(c.deliver_low_altitude_m, c.safety, c.low_altitude_margin_m)
-    call = yield from wait(io.call("supply_signal", kind="deliver", low_altitude=low))
+    if not c.deliver_signal_follows:
+        if feedback:
+            feedback("signalling", 0.0)
+        call = yield from wait(io.call("supply_signal", kind="deliver", low_altitude=low))
+        nav.hold_point = None
+        return call.ok, call.message
+    ok, msg = yield from following_signal(nav, target, low, feedback)
     nav.hold_point = None
-    return call.ok, call.message
+    return ok, msg
+
+
+def following_signal(nav: Nav, target, low_m: float,
+                     feedback: Callable[[str, float], None] | None = None) -> Task:
+    """The deliver signal (TR 6.10: down to the low altitude, hover, back up) flown on velocity
+    setpoints while following the person: a person walks 1 m in the 4-5 s of a signal, and one
+    flown at a fixed point ends beside the person rather than above. Phases end on the measured
+    height (within signal_tolerance_m); each has signal_timeout_s."""
+    c, io = nav.c, nav.io
+    phase = ["down", io.now()]
+    worst = [0.0]
+
+    def altitude() -> float:
+        return low_m if phase[0] != "up" else c.altitude_m
+
+    def done(pose: Pose, goal, waiting: bool) -> bool:
+        now = io.now()
+        d = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
+        if feedback:
+            feedback("signalling", d)
+        if phase[0] != "up":
+            worst[0] = max(worst[0], d)
+        if phase[0] == "down" and abs(pose.z - low_m) <= c.signal_tolerance_m:
+            phase[:] = ["hover", now]
+        elif phase[0] == "hover" and now - phase[1] >= c.deliver_hover_s:
+            phase[:] = ["up", now]
+        elif phase[0] == "up" and abs(pose.z - c.altitude_m) <= c.signal_tolerance_m:
+            return True
+        if now - phase[1] > c.signal_timeout_s:
+            raise TaskFailed(f"deliver signal: {phase[0]} not done in {c.signal_timeout_s:.0f} s "
+                             f"(at {pose.z:.2f} m)")
+        return False
+
+    last = [None]
+
+    def goal():
+        """The person's estimate; while there is none, the last one, held still (the phases and
+        their time-outs go on)."""
+        t = target()
+        if t is not None:
+            last[0] = t
+        elif last[0] is not None:
+            last[0] = (*last[0][:2], 0.0, 0.0)
+        else:
+            p = io.pose()
+            last[0] = (p.x, p.y, 0.0, 0.0) if p is not None else None
+        return last[0]
+
+    yield from nav.follow(goal, done, altitude=altitude)
+    return True, (f"deliver signal following the person: down to {low_m:.2f} m, {c.deliver_hover_s:.1f} s, "
+                  f"at most {worst[0]:.2f} m from the estimate, back at {c.altitude_m:.2f} m")
 
 
 def clear_of_rover(site: tuple[float, float], rover, clearance_m: float, valid) -> tuple[float, float]:

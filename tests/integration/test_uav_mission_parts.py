@@ -102,6 +102,10 @@ def test_collect_and_deliver_reach_the_moving_person_above_the_safety_floor(flig
     print(f"delivery: {err:.3f} m from the person, who moved at {speed:.2f} m/s")
     assert speed > 0.1   # the person was moving
     assert err <= 0.2
+    # the signal follows the person: above it through the bottom (the hover), not left behind
+    bottom, spent = um.signal_bottom_error(flight, "blue", 1.1)
+    print(f"signal bottom: {spent:.1f} s below 1.1 m, at most {bottom:.3f} m from the person")
+    assert spent >= 1.0 and bottom <= 0.25
     # the signal went down (to about 1 m) and the floor held throughout the flight
     low = um.samples(flight, dl["t_signal"], dl["t1"])[:, 3].min()
     assert 0.7 <= low <= 1.2

@@ -169,6 +169,17 @@ def floor_violations(r: dict, t0: float, t1: float, floor_m: float = 0.7, radius
     return bad
 
 
+def signal_bottom_error(r: dict, color: str, below_m: float, k: int = 0) -> tuple[float, float]:
+    """(worst horizontal distance UAV - person, time spent) while the UAV was below `below_m` in
+    the k-th deliver step: the signal's bottom."""
+    st = step(r, "deliver", k)
+    low = [u for u in samples(r, st["t_signal"], st["t1"]) if u[3] <= below_m]
+    if not low:
+        return math.inf, 0.0
+    worst = max(math.hypot(u[1] - p[0], u[2] - p[1]) for u in low for p in [person_at(r, color, u[0])])
+    return worst, low[-1][0] - low[0][0]
+
+
 def delivery_error(r: dict, color: str, k: int = 0) -> float:
     """Horizontal distance UAV - person (ground truth) when the deliver signal began."""
     st = step(r, "deliver", k)

@@ -93,6 +93,33 @@ def test_collect_then_deliver_to_a_moving_person_within_the_radius_above_the_flo
     t_sig = sig[0][0]
     at = [r for r in io.trace if r[0] <= t_sig][-1]
     assert math.hypot(at[1] - 1.0, at[2] - 4.0) <= 0.1     # above the supply point
+    t0 = io.t
+    h = ex.start("deliver", deliver_task(nav, "blue"))
+    assert run(io, ex, 90.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    assert not [c for c in io.calls if c[1] == "supply_signal" and c[0] >= t0]  # flown here, following
+    # the signal: down to 1 m, a second there, back to 2 m, above the walking person all the while
+    low = [r for r in io.trace if r[0] >= t0 and r[3] <= 1.0 + nav.c.signal_tolerance_m]
+    assert low and low[-1][0] - low[0][0] >= nav.c.deliver_hover_s
+    assert min(r[3] for r in low) >= 0.7
+    for t, x, y, _ in low:
+        px, py = person(t)[:2]
+        assert math.hypot(x - px, y - py) <= 0.2
+    assert abs(io.z - 2.0) <= nav.c.signal_tolerance_m + 0.02 and io.t - low[-1][0] < 5.0
+    px, py = person(io.t)[:2]
+    assert math.hypot(io.x - px, io.y - py) <= 0.2       # and above the person at its end
+    # the floor: never below 0.7 m within 0.5 m of the person
+    for t, x, y, z in io.trace:
+        qx, qy = person(t)[:2]
+        if math.hypot(x - qx, y - qy) <= 0.5:
+            assert z >= 0.7 - 1e-9
+
+
+def test_deliver_signal_at_a_fixed_point_is_the_offboard_service_when_configured():
+    io, nav = setup(x=5.0, y=2.0, z=2.0)
+    nav.c = NavConfig(deliver_signal_follows=False)
+    person = circle(7.5, 5.5, 1.0, 0.2)
+    io.persons[("blue", "rover")] = person
+    ex = Executor()
     h = ex.start("deliver", deliver_task(nav, "blue"))
     assert run(io, ex, 90.0, until=lambda: h.done.is_set()) and h.ok, h.message
     sig = [c for c in io.calls if c[1] == "supply_signal"][-1]
@@ -100,11 +127,18 @@ def test_collect_then_deliver_to_a_moving_person_within_the_radius_above_the_flo
     at = [r for r in io.trace if r[0] <= sig[0]][-1]
     px, py = person(sig[0])[:2]
     assert math.hypot(at[1] - px, at[2] - py) <= 0.2
-    # the floor: never below 0.7 m within 0.5 m of the person
-    for t, x, y, z in io.trace:
-        qx, qy = person(t)[:2]
-        if math.hypot(x - qx, y - qy) <= 0.5:
-            assert z >= 0.7 - 1e-9
+
+
+def test_deliver_signal_fails_when_its_descent_does_not_end():
+    """A flight controller that does not descend (a fake that ignores vz): the phase times out."""
+    io, nav = setup(x=7.5, y=5.5, z=2.0)
+    io.persons[("blue", "rover")] = lambda t: (7.5, 5.5, 0.0, 0.0)
+    ex = Executor()
+    h = ex.start("deliver", deliver_task(nav, "blue"))
+    real = io.velocity
+    io.velocity = lambda vx, vy, vz: real(vx, vy, 0.0)
+    assert run(io, ex, 60.0, until=lambda: h.done.is_set()) and not h.ok
+    assert "down not done" in h.message
 
 
 def test_deliver_signals_only_at_a_person_seen_now_not_at_a_stale_prediction():
@@ -117,10 +151,10 @@ def test_deliver_signals_only_at_a_person_seen_now_not_at_a_stale_prediction():
     ex = Executor()
     h = ex.start("deliver", deliver_task(nav, "blue"))
     assert run(io, ex, 90.0, until=lambda: h.done.is_set()) and h.ok, h.message
-    sig = [c for c in io.calls if c[1] == "supply_signal"][-1]
-    assert sig[0] >= 12.0
-    at = [r for r in io.trace if r[0] <= sig[0]][-1]
-    assert math.hypot(at[1] - true_xy[0], at[2] - true_xy[1]) <= 0.2
+    low = [r for r in io.trace if r[3] <= 1.5]
+    assert low and low[0][0] >= 12.0
+    bottom = [r for r in low if r[3] <= 1.0 + nav.c.signal_tolerance_m]
+    assert bottom and all(math.hypot(x - true_xy[0], y - true_xy[1]) <= 0.2 for _, x, y, _ in bottom)
 
 
 def test_land_on_the_floor_and_on_the_rover_and_wait_for_a_person_to_leave():
