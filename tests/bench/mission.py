@@ -36,8 +36,8 @@ def run() -> dict:
         argv = [str(VENV_PYTHON), "-m", "launch_py.cli", "mission", "--seed", str(seed), "--out", str(out),
                 "--no-snapshot"] + (["--rate", rate] if rate else [])
         t0 = time.monotonic()
+        out_root.mkdir(parents=True, exist_ok=True)
         with open(out_root.parent / f"mission-seed-{seed}.log", "wb") as log:
-            out_root.mkdir(parents=True, exist_ok=True)
             rc = subprocess.run(argv, cwd=REPO, stdout=log, stderr=subprocess.STDOUT).returncode
         try:
             r = json.loads((out / "report.json").read_text())
