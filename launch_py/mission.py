@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from launch_py.model import REPO
+from sar_common.procs import stop_group
 
 RUNS = REPO / "runs"
 VENV_PYTHON = REPO / ".venv" / "bin" / "python"
@@ -45,25 +46,15 @@ def _stamp() -> str:
     return dt.datetime.now().strftime("%Y%m%d-%H%M%S")
 
 
-def stop_proc(p: subprocess.Popen | None, sigint_s: float = 10.0) -> None:
-    """SIGINT, then SIGTERM, then SIGKILL to the process's own group (started with a new session)."""
-    if p is None:
-        return
-    for sig, wait_s in ((signal.SIGINT, sigint_s), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
-        if p.poll() is not None:
-            break
-        try:
-            os.killpg(p.pid, sig)
-        except ProcessLookupError:
-            break
-        try:
-            p.wait(timeout=wait_s)
-        except subprocess.TimeoutExpired:
-            continue
-    try:
-        os.killpg(p.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
+def stop_proc(p: subprocess.Popen | None, sigint_s: float = 10.0, progress=None) -> None:
+    """SIGINT, then SIGTERM, then SIGKILL to the process's own group (started with a new session),
+    each waiting for the whole group: `rosbag record`'s wrapper exits before its recorder has
+    closed the bag."""
+    def escalated(sig, members):
+        if progress is not None:
+            progress.say(f"[mission] {' '.join(p.args[:2])} (pid {p.pid}; left: {members}) still running "
+                         f"after {signal.Signals(sig).name}")
+    stop_group(p, ((signal.SIGINT, sigint_s), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)), escalated)
 
 
 class Progress:
@@ -195,8 +186,8 @@ def main(args) -> int:
                 pass
         if monitor is not None and launcher.poll() is None and not args.no_snapshot:
             _snapshot_live(out / "rviz.png", env, progress, str(out / "world.yaml"))
-        stop_proc(recorder, sigint_s=20.0)
-        stop_proc(launcher, sigint_s=60.0)
+        stop_proc(recorder, sigint_s=20.0, progress=progress)
+        stop_proc(launcher, sigint_s=60.0, progress=progress)
         launch_log.close()
         if monitor is not None:
             import rospy

@@ -20,6 +20,7 @@ from pathlib import Path
 import rosgraph
 
 from launch_py.model import REPO, Node, ProfileError, Ready, order_nodes
+from sar_common.procs import stop_group
 
 VENV_PYTHON = REPO / ".venv" / "bin" / "python"
 CPP_BIN = REPO / "catkin_ws" / "devel" / "lib" / "sar"
@@ -209,23 +210,13 @@ class Runner:
         if p.popen is None:
             return
         pid = p.popen.pid
-        if p.popen.poll() is None:
-            grace = {signal.SIGINT: p.node.stop_timeout_s, signal.SIGTERM: p.node.stop_timeout_s / 2,
-                     signal.SIGKILL: 5.0}
-            for sig, wait_s in grace.items():
-                try:
-                    os.killpg(pid, sig)
-                except ProcessLookupError:
-                    break
-                try:
-                    p.popen.wait(timeout=wait_s)
-                    break
-                except subprocess.TimeoutExpired:
-                    self.say(f"{p.node.fqn} (pid {pid}) still running after {signal.Signals(sig).name}")
-        try:  # whatever the node started and left behind in its session
-            os.killpg(pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
+
+        def escalated(sig, members):
+            self.say(f"{p.node.fqn} (pid {pid}; left: {members}) still running after "
+                     f"{signal.Signals(sig).name}")
+        # the node and whatever it started in its session, all of it waited for at each stage
+        t = p.node.stop_timeout_s
+        stop_group(p.popen, ((signal.SIGINT, t), (signal.SIGTERM, t / 2), (signal.SIGKILL, 5.0)), escalated)
 
     # readiness ---------------------------------------------------------------------------------
     def _init_rospy(self) -> None:

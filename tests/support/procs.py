@@ -15,6 +15,7 @@ from pathlib import Path
 import rosgraph
 
 from launch_py.runner import free_port  # noqa: F401  (a free TCP port, never 11311)
+from sar_common.procs import stop_group
 
 REPO = Path(__file__).resolve().parents[2]
 VENV_PYTHON = REPO / ".venv" / "bin" / "python"
@@ -35,27 +36,7 @@ def wait_for(predicate, timeout_s: float, what: str, poll_s: float = 0.05):
 
 def stop_process(proc: subprocess.Popen, sigint_s: float = 5.0, sigterm_s: float = 3.0) -> None:
     """Stops a process started with start_new_session=True, and its group, by its pid."""
-    if proc.poll() is not None:
-        _reap_group(proc.pid)
-        return
-    for sig, grace in ((signal.SIGINT, sigint_s), (signal.SIGTERM, sigterm_s), (signal.SIGKILL, 5.0)):
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            break
-        try:
-            proc.wait(timeout=grace)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    _reap_group(proc.pid)
-
-
-def _reap_group(pgid: int) -> None:
-    try:
-        os.killpg(pgid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
+    stop_group(proc, ((signal.SIGINT, sigint_s), (signal.SIGTERM, sigterm_s), (signal.SIGKILL, 5.0)))
 
 
 class ProcessSet:
