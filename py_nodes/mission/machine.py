@@ -44,6 +44,7 @@ STATES = (INIT, TAKE_OFF, SEARCH, DRIVE_ROVER_TO_DP, COLLECT_SUPPLIES, DELIVER_S
 TERMINAL = (COMPLETE, ABORTED)
 
 ROVER, UAV = "rover1", "uav1"
+ESTIMATE_FRESH_S = 0.5  # [s] the UAV's estimate is preferred when at most this much older than the newest
 
 # Figure 6: event -> the states it is allowed from (abort and person_lost beyond the report)
 ALLOWED_FROM = {
@@ -161,13 +162,19 @@ class MissionMachine:
 
     def best_estimate(self, color: str) -> Sighting | None:
         """Where the person is now by the agents' trackers: an estimate some camera confirms at the
-        moment, else the last sighting. Not a tracker's prediction: over the 4-5 s of a supply
-        signal a person who turned round was 0.72 m from the prediction, against at most 0.49 m from
-        the last sighting (two benchmarks of 10 missions)."""
+        moment — the UAV's when it is as fresh as the newest (its downward camera measured 0.025 m
+        mean error against the Rover's 0.08-0.11 m, docs/vision.md) — else the last sighting. Not
+        a tracker's prediction: over the 4-5 s of a supply signal a person who turned round was
+        0.72 m from the prediction, against at most 0.49 m from the last sighting (two benchmarks
+        of 10 missions)."""
         seen = [x for (c, _), x in self.current.items() if c == color and x.visible]
-        if seen:
-            return max(seen, key=lambda x: x.stamp_s)
-        return self.sightings.get(color)
+        if not seen:
+            return self.sightings.get(color)
+        newest = max(seen, key=lambda x: x.stamp_s)
+        uav = self.current.get((color, UAV))
+        if uav is not None and uav.visible and newest.stamp_s - uav.stamp_s <= ESTIMATE_FRESH_S:
+            return uav
+        return newest
 
     def note_found(self, color: str, agent: str, now_s: float) -> None:
         """A person seen by an agent, whatever the state (counts as found; the first finder)."""

@@ -118,6 +118,19 @@ def test_rescue_estimate_is_a_camera_s_estimate_now_else_the_last_sighting():
     assert m.persons["blue"].rescue_estimate == (4.3, 7.2)
 
 
+def test_rescue_estimate_prefers_the_uav_s_camera_when_it_is_as_fresh():
+    """Both cameras see the person: the UAV's downward estimate (0.025 m mean error against the
+    Rover's ~0.1 m) unless it is more than ESTIMATE_FRESH_S older than the Rover's."""
+    m = machine_in(mm.DELIVER_SUPPLIES, persons=1)
+    m.observe(Sighting("blue", "uav1", 4.30, 7.20, 96.0, visible=True))
+    m.observe(Sighting("blue", "rover1", 4.45, 7.05, 96.2, visible=True))
+    assert m.best_estimate("blue").agent == "uav1"
+    m.observe(Sighting("blue", "rover1", 4.50, 7.00, 96.0 + mm.ESTIMATE_FRESH_S + 0.1, visible=True))
+    assert m.best_estimate("blue").agent == "rover1"
+    m.observe(Sighting("blue", "uav1", 4.31, 7.19, 96.7, visible=False))   # the UAV lost sight
+    assert m.best_estimate("blue").agent == "rover1"
+
+
 def test_whole_mission_two_persons():
     m = machine_in(mm.SEARCH, persons=2)
     t = 10.0
