@@ -140,6 +140,14 @@ def main(args) -> int:
         print(f"sar mission: --persons {args.persons}: at least 1", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else RUNS / f"mission-{_stamp()}"
+    earlier = [n for n in ("report.json", "mission.bag", "mission.bag.active", "launch")
+               if (out / n).exists()]
+    if earlier:
+        # a new mission there would resume the old one's saved state (launch/mission_state.json)
+        # and overwrite its bag and report
+        print(f"sar mission: {out} holds an earlier mission ({', '.join(earlier)}); give another --out "
+              f"or remove it", file=sys.stderr)
+        return 2
     out.mkdir(parents=True, exist_ok=True)
     shutil.copy(world.source, out / "world.yaml")
     rate = DEFAULT_RATE if args.rate is None else args.rate

@@ -84,7 +84,7 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         yaw_of = None
     raw = (gx, gy)
     if reach is not None:
-        g = _straight_back(reach, rx, ry, gx, gy) if kind == "reverse" else None
+        g = _reverse_goal(reach, rx, ry, gx, gy, yaw_of, cfg.wanted_distance_m) if kind == "reverse" else None
         g = g or reach.goal_near(gx, gy, cfg.goal_search_radius_m)
         if g is None:
             return None
@@ -94,6 +94,34 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
     else:
         yaw = math.atan2(gy - ry, gx - rx)
     return FollowGoal(gx, gy, yaw, kind, raw, math.hypot(gx - raw[0], gy - raw[1]))
+
+
+REVERSE_FANS_RAD = (0.0, 0.35, -0.35, 0.7, -0.7, 1.05, -1.05)   # the navigator reverses within 65 deg
+
+
+def _reverse_goal(reach: Reachability, rx: float, ry: float, gx: float, gy: float,
+                  person: tuple[float, float], d_w: float) -> tuple[float, float] | None:
+    """A reverse goal: straight back when at least half of the full length is free there; else
+    (a wall or a corner behind: the end of a corridor, a junction) the ray within 60 deg of it
+    whose farthest goal cell is farthest from the person (up to d_w; then the straighter one),
+    so the Rover backs off to the side instead of stopping against the wall."""
+    full = math.hypot(gx - rx, gy - ry)
+    if full < 1e-6:
+        return None
+    best, best_key = None, None
+    for k, a in enumerate(REVERSE_FANS_RAD):
+        c, s_ = math.cos(a), math.sin(a)
+        ex = rx + (gx - rx) * c - (gy - ry) * s_
+        ey = ry + (gx - rx) * s_ + (gy - ry) * c
+        g = _straight_back(reach, rx, ry, ex, ey)
+        if g is None:
+            continue
+        if k == 0 and math.hypot(g[0] - rx, g[1] - ry) >= 0.5 * full:
+            return g
+        key = (min(math.hypot(g[0] - person[0], g[1] - person[1]), d_w), -abs(a))
+        if best_key is None or key > best_key:
+            best, best_key = g, key
+    return best
 
 
 def _straight_back(reach: Reachability, rx: float, ry: float, gx: float, gy: float,

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import time
@@ -33,6 +34,8 @@ def run() -> dict:
     reports = {}
     for seed in seeds:
         out = out_root / f"seed-{seed}"
+        if out.exists():   # the previous benchmark's run of this seed: regenerated
+            shutil.rmtree(out)
         argv = [str(VENV_PYTHON), "-m", "launch_py.cli", "mission", "--seed", str(seed), "--out", str(out),
                 "--no-snapshot"] + (["--rate", rate] if rate else [])
         t0 = time.monotonic()

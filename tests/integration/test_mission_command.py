@@ -60,6 +60,17 @@ def test_a_world_without_persons_is_refused_unless_persons_are_given(tmp_path):
     assert p.returncode == 2 and "at least 1" in text, text
 
 
+def test_an_output_folder_with_an_earlier_mission_is_refused(tmp_path):
+    """A new mission there would resume the earlier one's saved state and overwrite its files."""
+    out = tmp_path / "run"
+    (out / "launch").mkdir(parents=True)
+    (out / "report.json").write_text("{}")
+    p = sar_mission(out)
+    text = finish(p, 60)
+    assert p.returncode == 2 and "holds an earlier mission (report.json, launch)" in text, text
+    assert (out / "report.json").read_text() == "{}" and not (out / "world.yaml").exists()
+
+
 def test_mission_completes_and_reports(tmp_path):
     out = tmp_path / "run"
     p = sar_mission(out)

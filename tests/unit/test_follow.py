@@ -129,3 +129,19 @@ def test_a_person_out_of_view_nearer_than_d_w_is_backed_off_from_not_chased():
     assert g.kind == "reverse" and g.x < 4.0
     g = follow_goal((4.0, 3.0, 0.0), (6.0, 3.0), (0.0, 0.0), False, CFG, reach)
     assert g.kind == "chase"
+
+
+def test_reverse_goal_with_a_wall_behind_goes_back_to_the_side():
+    """The Rover backed off down a corridor to a junction: the wall's inflation is 0.35 m behind
+    it, less than half a reverse goal. The goal is the one on a ray up to 60 deg off straight back
+    that ends farthest from the person (which a goal straight back, 0.9 m from it, does not)."""
+    cm = open_room()
+    reach = Reachability(cm, (4.0, 0.9), goal_max_cost=0)
+    rover, person = (4.0, 0.9, math.pi / 2), (4.0, 1.5)
+    g = follow_goal(rover, person, (0.0, 0.0), True, CFG, reach)
+    assert g.kind == "reverse" and cm.value_at(g.x, g.y) == 0
+    assert g.y < rover[1] and abs(g.x - 4.0) > 0.3, (g.x, g.y)
+    assert math.hypot(g.x - person[0], g.y - person[1]) >= CFG.wanted_distance_m - 0.05
+    # behind the Rover within the navigator's reversing cone (bearing beyond 115 deg)
+    bearing = math.atan2(g.y - rover[1], g.x - rover[0]) - rover[2]
+    assert abs(math.remainder(bearing, 2 * math.pi)) > 2.0
