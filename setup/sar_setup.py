@@ -6,7 +6,11 @@ the host's own name made to resolve if they do not, which roslaunch needs):
      anything must be installed),
   2. the venv .venv (made with --system-site-packages so Debian's ROS stays visible) with the
      pinned PyPI extras of setup/requirements.txt,
-  3. the catkin workspace catkin_ws/ (catkin_make), rebuilt when a source file changed.
+  3. the catkin workspace catkin_ws/ (catkin_make), rebuilt when a source file changed. Its package
+     `sar` is catkin_ws/src/sar/, a folder of links to the repository's top-level entries except
+     catkin_ws/, runs/ and the hidden ones: a link to the repository itself made a cycle
+     (catkin_ws/src/sar/catkin_ws/src/sar/...) that roslib's resource search (rostest, roslaunch,
+     rosservice: os.walk with followlinks) walked 40 levels deep, runs/ included, each time.
 
 Runs with Debian's /usr/bin/python3 and the standard library only: it must work before anything
 else is installed. Exit status: 0 ready, 1 a step failed (the message says what and how to fix it).
@@ -183,7 +187,39 @@ def catkin_make(extra: list[str] | None = None, what: str = "catkin_make") -> No
         raise SetupError(f"{what} failed (exit {rc}); full log: {log}\n    " + "\n    ".join(errors[-15:]))
 
 
+PACKAGE_DIR = WS / "src" / "sar"
+NOT_IN_PACKAGE = {"catkin_ws", "runs"}
+
+
+def ensure_package_dir() -> bool:
+    """catkin_ws/src/sar/: one relative link per top-level entry of the repository (not catkin_ws/,
+    runs/, hidden entries); stale links removed, a link to the repository itself replaced."""
+    changed = False
+    if PACKAGE_DIR.is_symlink():
+        PACKAGE_DIR.unlink()
+        changed = True
+    PACKAGE_DIR.mkdir(parents=True, exist_ok=True)
+    wanted = {e.name for e in REPO.iterdir() if not e.name.startswith(".") and e.name not in NOT_IN_PACKAGE}
+    for link in PACKAGE_DIR.iterdir():
+        if link.name not in wanted:
+            if not link.is_symlink():
+                raise SetupError(f"{link} is not a link: {PACKAGE_DIR} holds only links into the repository "
+                                 f"(move it out, then run `./sar setup` again)")
+            link.unlink()
+            changed = True
+    for name in sorted(wanted):
+        link, target = PACKAGE_DIR / name, Path("..", "..", "..", name)
+        if link.is_symlink() and Path(os.readlink(link)) == target:
+            continue
+        if link.is_symlink():
+            link.unlink()
+        link.symlink_to(target)
+        changed = True
+    return changed
+
+
 def ensure_build(force: bool = False) -> bool:
+    ensure_package_dir()
     want = build_fingerprint()
     devel_ok = (WS / "devel" / "setup.bash").exists()
     if devel_ok and not force and BUILD_STAMP.exists() and BUILD_STAMP.read_text().strip() == want:

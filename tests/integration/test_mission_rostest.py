@@ -1,7 +1,7 @@
 """The rostest suites (tests/rostest/*.test) under `rostest`, as a team's ROS CI runs them, collected
 by `./sar test`. Each suite runs in its own rostest process (with a master of its own on a free
-port); the suites run side by side. The path form `rostest tests/rostest/X.test` is used:
-`rostest sar X.test` finds each file many times over through catkin_ws/src/sar -> .. and refuses."""
+port); the suites run side by side, each as `rostest sar X.test` (the package and the file's name,
+as a team's CI names them)."""
 import os
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
@@ -17,7 +17,7 @@ def run_suite(path, home):
     env = dict(os.environ, ROS_HOME=str(home), ROS_LOG_DIR=str(home / "log"))
     if not env.get("ROS_IP") and not env.get("ROS_HOSTNAME"):   # loopback only, whatever the host's name
         env["ROS_IP"] = "127.0.0.1"
-    p = subprocess.run(["rostest", "--text", str(path)], cwd=REPO, env=env, stdout=subprocess.PIPE,
+    p = subprocess.run(["rostest", "--text", "sar", path.name], cwd=REPO, env=env, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, timeout=600, start_new_session=True)
     return p.returncode, p.stdout.decode(errors="replace")
 

@@ -117,3 +117,29 @@ def test_localhost_that_does_not_resolve_gets_its_hosts_entry(tmp_path, monkeypa
     with pytest.raises(sar_setup.SetupError) as err:
         sar_setup.ensure_localhost(tmp_path / "absent")
     assert "127.0.1.1 rig7" in str(err.value)
+
+
+def test_package_dir_links_the_repository_without_a_cycle(tmp_path, monkeypatch):
+    """catkin_ws/src/sar/ holds a link per top-level entry, not catkin_ws/, runs/ or hidden ones
+    (a link to the repository itself made roslib's resource search walk it 40 levels deep)."""
+    for d in ("cpp_nodes", "py_nodes", "runs", ".venv", "catkin_ws/src"):
+        (tmp_path / d).mkdir(parents=True)
+    (tmp_path / "package.xml").write_text("<package/>\n")
+    pkg = tmp_path / "catkin_ws" / "src" / "sar"
+    pkg.symlink_to(os.path.join("..", ".."))               # the old layout: a cycle
+    monkeypatch.setattr(sar_setup, "REPO", tmp_path)
+    monkeypatch.setattr(sar_setup, "PACKAGE_DIR", pkg)
+    assert sar_setup.ensure_package_dir()
+    assert not pkg.is_symlink() and sorted(p.name for p in pkg.iterdir()) == ["cpp_nodes", "package.xml",
+                                                                               "py_nodes"]
+    assert (pkg / "package.xml").read_text() == "<package/>\n"
+    assert not sar_setup.ensure_package_dir()              # up to date: nothing changed
+    (tmp_path / "py_nodes").rmdir()
+    (tmp_path / "sim").mkdir()
+    assert sar_setup.ensure_package_dir()
+    assert sorted(p.name for p in pkg.iterdir()) == ["cpp_nodes", "package.xml", "sim"]
+    walked = [d for d, _, _ in os.walk(pkg, followlinks=True)]
+    assert len(walked) == 3                                # the folder and its two folders, once
+    (pkg / "stray.txt").write_text("")
+    with pytest.raises(sar_setup.SetupError, match="not a link"):
+        sar_setup.ensure_package_dir()
