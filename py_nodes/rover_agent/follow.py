@@ -84,7 +84,8 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         yaw_of = None
     raw = (gx, gy)
     if reach is not None:
-        g = _reverse_goal(reach, rx, ry, gx, gy, yaw_of, cfg.wanted_distance_m) if kind == "reverse" else None
+        g = _reverse_goal(reach, rx, ry, gx, gy, (person_xy, yaw_of), cfg.wanted_distance_m) \
+            if kind == "reverse" else None
         g = g or reach.goal_near(gx, gy, cfg.goal_search_radius_m)
         if g is None:
             return None
@@ -100,28 +101,36 @@ REVERSE_FANS_RAD = (0.0, 0.35, -0.35, 0.7, -0.7, 1.05, -1.05)   # the navigator 
 
 
 def _reverse_goal(reach: Reachability, rx: float, ry: float, gx: float, gy: float,
-                  person: tuple[float, float], d_w: float) -> tuple[float, float] | None:
-    """A reverse goal: straight back when at least half of the full length is free there; else
-    (a wall or a corner behind: the end of a corridor, a junction) the ray within 60 deg of it
-    whose farthest goal cell is farthest from the person (up to d_w; then the straighter one),
-    so the Rover backs off to the side instead of stopping against the wall."""
-    full = math.hypot(gx - rx, gy - ry)
-    if full < 1e-6:
+                  person_path: tuple[tuple[float, float], tuple[float, float]],
+                  d_w: float) -> tuple[float, float] | None:
+    """A reverse goal: of the rays straight back and 20, 40, 60 deg to either side (the navigator
+    reverses within 65 deg of straight back), the farthest goal cell on each, the one farthest from
+    the person's way from now to `lead_s` ahead (up to d_w; then the straighter). Straight back
+    when there is room; to the side when a wall is behind (a corridor's end, a junction) or when
+    the person will pass beside the Rover rather than at it (backing straight away from the
+    predicted point then leads across the person's way, or into the corridor's wall)."""
+    if math.hypot(gx - rx, gy - ry) < 1e-6:
         return None
+    (ax, ay), (bx, by) = person_path
     best, best_key = None, None
-    for k, a in enumerate(REVERSE_FANS_RAD):
+    for a in REVERSE_FANS_RAD:
         c, s_ = math.cos(a), math.sin(a)
         ex = rx + (gx - rx) * c - (gy - ry) * s_
         ey = ry + (gx - rx) * s_ + (gy - ry) * c
         g = _straight_back(reach, rx, ry, ex, ey)
         if g is None:
             continue
-        if k == 0 and math.hypot(g[0] - rx, g[1] - ry) >= 0.5 * full:
-            return g
-        key = (min(math.hypot(g[0] - person[0], g[1] - person[1]), d_w), -abs(a))
+        key = (round(min(_segment_distance(g, (ax, ay), (bx, by)), d_w), 2), -abs(a))
         if best_key is None or key > best_key:
             best, best_key = g, key
     return best
+
+
+def _segment_distance(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    n2 = dx * dx + dy * dy
+    t = 0.0 if n2 < 1e-12 else min(max(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / n2, 0.0), 1.0)
+    return math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy)
 
 
 def _straight_back(reach: Reachability, rx: float, ry: float, gx: float, gy: float,

@@ -459,18 +459,22 @@ def deliver_task(nav: Nav, color: str, radius_m: float = 0.0,
         call = yield from wait(io.call("supply_signal", kind="deliver", low_altitude=low))
         nav.hold_point = None
         return call.ok, call.message
-    ok, msg = yield from following_signal(nav, target, low, feedback)
+    ok, msg = yield from following_signal(nav, color, low, feedback)
     nav.hold_point = None
     return ok, msg
 
 
-def following_signal(nav: Nav, target, low_m: float,
+def following_signal(nav: Nav, color: str, low_m: float,
                      feedback: Callable[[str, float], None] | None = None) -> Task:
     """The deliver signal (TR 6.10: down to the low altitude, hover, back up) flown on velocity
     setpoints while following the person: a person walks 1 m in the 4-5 s of a signal, and one
-    flown at a fixed point ends beside the person rather than above. Phases end on the measured
-    height (within signal_tolerance_m); each has signal_timeout_s."""
+    flown at a fixed point ends beside the person rather than above. It follows the estimate of a
+    camera that sees the person at the moment, the UAV's own (right above it) first; while
+    neither does, it holds the last seen position — never a tracker's prediction (the Rover's ran
+    on 1.4 m past a person who had turned round, and the UAV ended its signal beside the person).
+    Phases end on the measured height (within signal_tolerance_m); each has signal_timeout_s."""
     c, io = nav.c, nav.io
+    target = nav.estimate_target(color, ("uav", "rover"))
     phase = ["down", io.now()]
     worst = [0.0]
 
@@ -498,10 +502,10 @@ def following_signal(nav: Nav, target, low_m: float,
     last = [None]
 
     def goal():
-        """The person's estimate; while there is none, the last one, held still (the phases and
+        """A seen estimate; while there is none, the last seen one, held still (the phases and
         their time-outs go on)."""
         t = target()
-        if t is not None:
+        if t is not None and target.seen:
             last[0] = t
         elif last[0] is not None:
             last[0] = (*last[0][:2], 0.0, 0.0)

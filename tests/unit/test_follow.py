@@ -111,8 +111,9 @@ def test_holding_at_the_wanted_distance():
 
 def test_reverse_goal_stays_straight_back_next_to_an_obstacle():
     """Straight behind the Rover the full-length point is in a corner's inflation, and the nearest
-    free cell to it lies to the side: the goal is the farthest free cell on the line straight
-    back instead (the navigator reverses only for goals behind; it turns for one to the side)."""
+    free cell to it lies to the side: the goal stays behind the Rover, inside the navigator's
+    reversing cone (it turns for a goal to the side), on the ray that gets farthest from the
+    person."""
     grid = open_room()
     data = grid.data.copy()
     data[:26, 30:32] = 100          # a wall at x = 3.0-3.2 m ending at y = 2.6 m: a corner behind
@@ -120,7 +121,12 @@ def test_reverse_goal_stays_straight_back_next_to_an_obstacle():
     reach = Reachability(cm, (4.0, 3.0), goal_max_cost=0)
     g = follow_goal((4.0, 3.0, 0.0), (4.4, 3.0), (0.0, 0.0), True, CFG, reach)
     assert reach.goal_near(3.1, 3.0, CFG.goal_search_radius_m)[1] > 3.1          # the side cell
-    assert g.kind == "reverse" and g.x < 4.0 - 0.2 and abs(g.y - 3.0) < 0.06, (g.x, g.y)
+    assert g.kind == "reverse" and g.x < 4.0 - 0.2, (g.x, g.y)
+    assert abs(math.atan2(g.y - 3.0, g.x - 4.0)) > 2.0                          # behind: reversed
+    straight = [x / 10 for x in range(39, 0, -1) if reach.goal_near(x / 10, 3.0, 0.0)]
+    straight_x = min(x for x in straight if all(reach.goal_near(v / 10, 3.0, 0.0)
+                                                for v in range(int(x * 10), 40)))
+    assert math.hypot(g.x - 4.4, g.y - 3.0) >= math.hypot(straight_x - 4.4, 0.0) - 0.01
 
 
 def test_a_person_out_of_view_nearer_than_d_w_is_backed_off_from_not_chased():
@@ -145,3 +151,24 @@ def test_reverse_goal_with_a_wall_behind_goes_back_to_the_side():
     # behind the Rover within the navigator's reversing cone (bearing beyond 115 deg)
     bearing = math.atan2(g.y - rover[1], g.x - rover[0]) - rover[2]
     assert abs(math.remainder(bearing, 2 * math.pi)) > 2.0
+
+
+def test_a_person_about_to_pass_beside_the_rover_is_backed_off_from_along_its_way():
+    """The corridors case: the person walks south at 0.25 m/s and will pass 0.36 m east of the
+    Rover; 2 s ahead it is beside the Rover, so straight away from that point is west, across the
+    corridor into its wall. The goal keeps clear of the person's whole way from now to then."""
+    cfg = default_config(lead_s=2.0).follow()
+    room = open_room(w_m=10.0, h_m=8.0)
+    data = room.data.copy()
+    data[31:, 69:71] = 100          # the corridor's west wall at x = 6.9-7.1 m, from y = 3.1 m north
+    cm = costmap_of(Grid(data, room.resolution, room.x0, room.y0))
+    reach = Reachability(cm, (8.18, 5.02), goal_max_cost=0)
+    rover, person, v = (8.18, 5.02, math.radians(58)), (8.54, 5.6), (0.0, -0.25)
+    g = follow_goal(rover, person, v, True, cfg, reach)
+    pred = (person[0], person[1] + v[1] * cfg.lead_s)
+    assert g.kind == "reverse" and cm.value_at(g.x, g.y) == 0
+    from py_nodes.rover_agent.follow import _segment_distance
+    assert _segment_distance((g.x, g.y), person, pred) >= 0.9, (g.x, g.y)
+    assert g.y < rover[1] - 0.3                                    # ahead of the person, south
+    bearing = math.atan2(g.y - rover[1], g.x - rover[0]) - rover[2]
+    assert abs(math.remainder(bearing, 2 * math.pi)) > 2.0          # reversed to

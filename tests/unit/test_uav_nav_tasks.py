@@ -114,6 +114,21 @@ def test_collect_then_deliver_to_a_moving_person_within_the_radius_above_the_flo
             assert z >= 0.7 - 1e-9
 
 
+def test_deliver_signal_holds_the_last_seen_position_not_a_running_prediction():
+    """The person stands still; from 2 s the Rover has lost it and its tracker's prediction runs
+    off east at 0.3 m/s; the UAV's own camera sees the person only while it is low (below 1.2 m).
+    The signal follows what a camera sees and then holds there: it ends above the person."""
+    io, nav = setup(x=7.5, y=5.5, z=2.0)
+    io.persons[("blue", "rover")] = lambda t: ((7.5, 5.5, 0.0, 0.0, True) if t < 2.0 else
+                                               (7.5 + 0.3 * (t - 2.0), 5.5, 0.3, 0.0, False))
+    io.persons[("blue", "uav")] = lambda t: (7.5, 5.5, 0.0, 0.0, True) if io.z <= 1.2 else None
+    ex = Executor()
+    h = ex.start("deliver", deliver_task(nav, "blue"))
+    assert run(io, ex, 60.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    assert io.t > 5.0 and abs(io.z - 2.0) < 0.1
+    assert math.hypot(io.x - 7.5, io.y - 5.5) <= 0.2, (io.x, io.y)
+
+
 def test_deliver_signal_at_a_fixed_point_is_the_offboard_service_when_configured():
     io, nav = setup(x=5.0, y=2.0, z=2.0)
     nav.c = NavConfig(deliver_signal_follows=False)
