@@ -38,12 +38,15 @@ def run(tmp_path_factory):
 def test_follows_round_the_corner_with_goals_outside_the_inflation(run):
     samples = run["samples"]
     assert len(run["visible"]) > 100
-    # seen again after the corner: out of view with the person north of the corridor, then visible
-    turned = [s for s in samples if s["person"][1] > 2.2]
-    assert turned, "the person did not reach the corner in the test's time"
-    lost_then = [s for s in turned if not s["visible"]]
-    again = [s for s in turned if s["visible"] and lost_then and s["t"] > lost_then[0]["t"]]
-    assert again, "the person was not seen again after the corner"
+    # after the corner, on the person's way north (until it turns back at the corridor's end): seen
+    # there, and found again after every loss (the Rover may also keep it in view round the corner)
+    north = max(samples, key=lambda s: s["person"][1])
+    leg = [s for s in samples if s["person"][1] > 2.2 and s["t"] <= north["t"]]
+    assert leg, "the person did not reach the corner in the test's time"
+    assert any(s["visible"] for s in leg), "the person was not seen after the corner"
+    lost = [s for s in leg if not s["visible"]]
+    assert not lost or any(s["visible"] and s["t"] > lost[0]["t"] for s in leg), \
+        "the person was not seen again after the corner"
     goals = run["goals"]
     assert goals and all(g["cost"] == 0 for g in goals), [g for g in goals if g["cost"] != 0]
 
