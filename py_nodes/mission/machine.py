@@ -122,6 +122,7 @@ class MissionMachine:
         # each agent's current estimate of each colour, predictions included (not saved: the
         # rescue's estimate falls back on the sightings after a restart)
         self.current: dict[tuple[str, str], Sighting] = {}
+        self.seen: dict[tuple[str, str], Sighting] = {}   # each agent's last estimate its camera confirmed
         self.persons: dict[str, PersonRecord] = {}
         self.rescued: list[str] = []
         self.timeline: list[dict] = [{"t_s": 0.0, "state": INIT, "event": "start"}]
@@ -154,6 +155,8 @@ class MissionMachine:
         track does not overwrite a better one."""
         if not s.lost:
             self.current[(s.color, s.agent)] = s
+            if s.visible:
+                self.seen[(s.color, s.agent)] = s
         old = self.sightings.get(s.color)
         if s.lost and old is not None and not old.lost:
             return
@@ -171,8 +174,11 @@ class MissionMachine:
         if not seen:
             return self.sightings.get(color)
         newest = max(seen, key=lambda x: x.stamp_s)
-        uav = self.current.get((color, UAV))
-        if uav is not None and uav.visible and newest.stamp_s - uav.stamp_s <= ESTIMATE_FRESH_S:
+        # the UAV's last confirmed estimate, also when its latest image missed the person (a frame
+        # or two while it climbs; the Rover's tracker meanwhile re-acquired with an estimate still
+        # 0.3 m off from its prediction, seed 6 of a benchmark)
+        uav = self.seen.get((color, UAV))
+        if uav is not None and newest.stamp_s - uav.stamp_s <= ESTIMATE_FRESH_S:
             return uav
         return newest
 

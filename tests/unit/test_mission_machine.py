@@ -129,6 +129,11 @@ def test_rescue_estimate_prefers_the_uav_s_camera_when_it_is_as_fresh():
     assert m.best_estimate("blue").agent == "rover1"
     m.observe(Sighting("blue", "uav1", 4.31, 7.19, 96.7, visible=False))   # the UAV lost sight
     assert m.best_estimate("blue").agent == "rover1"
+    # a frame missed by the UAV: its confirmed estimate a moment ago still wins over the Rover's
+    m.observe(Sighting("blue", "uav1", 4.40, 7.10, 98.0, visible=True))
+    m.observe(Sighting("blue", "uav1", 4.40, 7.10, 98.0, visible=False))   # the next image missed it
+    m.observe(Sighting("blue", "rover1", 4.70, 7.00, 98.2, visible=True))  # just re-acquired
+    assert (m.best_estimate("blue").agent, m.best_estimate("blue").x) == ("uav1", 4.40)
 
 
 def test_whole_mission_two_persons():
