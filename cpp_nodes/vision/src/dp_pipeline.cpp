@@ -28,13 +28,22 @@ bool TargetTrack::measure(const CamShiftResult& r, double t_s, const CameraView&
   const auto p = geometry.project(*z, view);
   if (!p || !(p->px_per_m > 0)) return false;
   const double area_m2 = r.window.mass_px / (p->px_per_m * p->px_per_m);
-  if (area_ref_m2_ > 0 && area_m2 < config_.occlusion_min_area_ratio * area_ref_m2_) return false;
   // The reference follows growth quickly and shrinkage slowly, so that a target disappearing
   // behind something does not drag it down.
+  constexpr double kGrowGain = 0.2, kShrinkGain = 0.05;
+  if (area_ref_m2_ > 0 && area_m2 < config_.occlusion_min_area_ratio * area_ref_m2_) {
+    // Rejected, but the reference still creeps down towards it: a smaller area that persists is a
+    // change the geometry does not model (after the UAV's supply signal at 1 m, where the person's
+    // sides are in view too, the reference had grown), and without this the track stayed occluded
+    // until it was lost, the person in full view. At 55 % of the reference it is accepted again
+    // after ~4 images, at 30 % (a real occlusion) after ~25.
+    area_ref_m2_ += kShrinkGain * (area_m2 - area_ref_m2_);
+    return false;
+  }
   if (area_ref_m2_ <= 0) {
     area_ref_m2_ = area_m2;
   } else {
-    const double gain = area_m2 > area_ref_m2_ ? 0.2 : 0.05;
+    const double gain = area_m2 > area_ref_m2_ ? kGrowGain : kShrinkGain;
     area_ref_m2_ += gain * (area_m2 - area_ref_m2_);
   }
   if (!has_filter_) {

@@ -58,6 +58,35 @@ cv::Mat render(const CameraView& view, const std::vector<Person>& persons, bool 
   return img;
 }
 
+TEST(Tracking, ASmallerAreaThatPersistsIsAcceptedAgain) {
+  // The person looks larger for a while (the UAV low over it), then smaller for good: the area
+  // test rejects the first images after the change, and the track is visible again soon after,
+  // not only once it is lost.
+  const CameraView view = uavView();
+  auto pipe = uavPipeline();
+  cv::RNG rng(3);
+  const Eigen::Vector2d at(0.2, 0.1);
+  int first_after = -1;
+  for (int frame = 0; frame < 80; ++frame) {
+    const bool large = frame < 30;
+    cv::Mat img;
+    renderFloor(img, view.intrinsics, rng, 8.0);
+    drawBox(img, view, at, 0.0, large ? 0.40 : 0.30, large ? 0.27 : 0.20, kTop, kBlue);
+    const FrameResult r = pipe->process(img, frame * 0.05, view);
+    const TrackReport* b = find(r, "blue");
+    ASSERT_NE(b, nullptr) << frame;
+    if (frame == 29) {
+      EXPECT_TRUE(b->visible);
+    }
+    if (!large && b->visible && first_after < 0) first_after = frame;
+    if (!large) {
+      EXPECT_FALSE(b->lost) << frame;
+    }
+  }
+  ASSERT_GE(first_after, 30);
+  EXPECT_LE(first_after, 30 + 15) << "visible again only at frame " << first_after;
+}
+
 TEST(Tracking, ThroughAnOcclusionOutOfViewAndLost) {
   const CameraView view = uavView();
   auto pipe = uavPipeline();
