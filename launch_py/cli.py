@@ -85,7 +85,9 @@ def cmd_test(args: argparse.Namespace) -> int:
         return 1
     suites = [REPO / "tests" / s for s in ("lint", "cpp", "unit", "integration")]
     paths = [str(p) for p in suites if p.exists()] if not args.paths else args.paths
-    cmd = [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-ra", *paths, *args.pytest_args]
+    # the 25 slowest tests in the summary: where the suite's time goes, in every run and in CI's log
+    cmd = [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-ra", "--durations=25",
+           *paths, *args.pytest_args]
     if args.k:
         cmd += ["-k", args.k]
     if args.x:
