@@ -62,9 +62,13 @@ class OffboardNode:
         self.core = OffboardCore(OffboardConfig.from_params(vars(p)), self.nofly, log=self.log)
         self.health = MocapHealth(HealthConfig(**{k: getattr(p, "mocap_" + k)
                                                   for k in HealthConfig.__dataclass_fields__}))
-        self.link = FcLink(url, rospy.get_time, sysid=p.system_id, compid=p.component_id,
-                           target_sysid=p.target_system_id, target_compid=p.target_component_id,
-                           vision_message=p.vision_message, local_frame=p.fc_local_frame, log=self.log)
+        try:
+            self.link = FcLink(url, rospy.get_time, sysid=p.system_id, compid=p.component_id,
+                               target_sysid=p.target_system_id, target_compid=p.target_component_id,
+                               vision_message=p.vision_message, local_frame=p.fc_local_frame, log=self.log,
+                               streams_off=[str(name) for name in p.streams_off])
+        except ValueError as err:
+            fatal(f"streams_off: {err}")
         self.link.listeners.append(self.on_mavlink)
         self.mocap_lock = threading.Lock()
         self.forwarded = 0

@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 os.environ.setdefault("MAVLINK20", "1")
@@ -35,6 +36,18 @@ COMMANDS = {  # name → (MAV_CMD, params)
     "disarm": (M.MAV_CMD_COMPONENT_ARM_DISARM, (0.0, 0, 0, 0, 0, 0, 0)),
     "land": (M.MAV_CMD_NAV_LAND, (0.0, 0.0, 0.0, NAN, NAN, NAN, NAN)),
 }
+
+
+STREAM_RETRY_S = 1.0    # a stream switched off that still arrives this long after the request: asked again
+
+
+def message_id(name: str, dialect=None) -> int:
+    """The MAVLink message id of NAME in `dialect` (a pymavlink dialect module; default: the one
+    pymavlink loaded, MAVLink 2); ValueError for a name it does not have."""
+    mid = getattr(dialect or M, f"MAVLINK_MSG_ID_{name}", None)
+    if not isinstance(mid, int):
+        raise ValueError(f"no MAVLink message {name!r} (MAVLink 2, common dialect)")
+    return mid
 
 
 def px4_mode_name(custom_mode: int) -> str:
@@ -72,7 +85,11 @@ class FcStatus:
 class FcLink:
     def __init__(self, url: FcuUrl, now: Callable[[], float], sysid: int = 1, compid: int = 191,
                  target_sysid: int = 1, target_compid: int = 1, vision_message: str = "odometry",
-                 local_frame: str = "frd", log: Callable[[str, str], None] | None = None):
+                 local_frame: str = "frd", log: Callable[[str, str], None] | None = None,
+                 streams_off: Iterable[str] = ()):
+        """`streams_off`: telemetry this link does not read, switched off on the FC's side
+        (MAV_CMD_SET_MESSAGE_INTERVAL, interval -1, per link as PX4 keeps them) when it first
+        arrives, and asked again while it keeps arriving (a lost command, a rebooted FC)."""
         if url.ids is not None:
             sysid, compid = url.ids
         self.now = now
@@ -84,13 +101,19 @@ class FcLink:
         if url.kind == "serial":
             kwargs["baud"] = url.baud
         self.conn = mavutil.mavlink_connection(url.device, **kwargs)
+        dialect = sys.modules[type(self.conn.mav).__module__]
+        try:
+            self._streams_off = {name: (message_id(name, dialect), None) for name in streams_off}
+        except ValueError:
+            self.conn.close()
+            raise
         if url.kind == "udp" and url.remote is not None:      # send to the remote before it speaks
             self.conn.clients.add(url.remote)
             self.conn.clients_last_alive[url.remote] = time.time()
         self.send_lock = threading.Lock()
         self.status = FcStatus()
         self.timesync = TimeSync()
-        self.sent = {"setpoint": 0, "vision": 0, "command": 0}
+        self.sent = {"setpoint": 0, "vision": 0, "command": 0, "stream_off": 0}
         self.listeners: list[Callable] = []          # called with each decoded message, after handling
 
     def close(self) -> None:
@@ -118,6 +141,8 @@ class FcLink:
         if hasattr(m, "time_boot_ms") and t != "SET_POSITION_TARGET_LOCAL_NED":
             st.fc_time_s = m.time_boot_ms * 1e-3
             self.timesync.on_fc_time(st.fc_time_s, now)
+        if t in self._streams_off:
+            self._stop_stream(t, now)
         if t == "HEARTBEAT":
             if m.get_srcComponent() != self.target[1] or m.type == M.MAV_TYPE_GCS:
                 return
@@ -158,6 +183,16 @@ class FcLink:
                 self.timesync.on_answer(m.tc1, m.ts1, now)
         for listener in self.listeners:
             listener(m)
+
+    def _stop_stream(self, name: str, now: float) -> None:
+        mid, asked = self._streams_off[name]
+        if asked is not None and 0.0 <= now - asked < STREAM_RETRY_S:
+            return
+        self._streams_off[name] = (mid, now)
+        with self.send_lock:
+            self.conn.mav.command_long_send(*self.target, M.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
+                                            float(mid), -1.0, 0, 0, 0, 0, 0)
+            self.sent["stream_off"] += 1
 
     # ------------------------------------------------------------------ state
     def connected(self, timeout_s: float) -> bool:

@@ -9,7 +9,8 @@ process joined to its master (run by tests/bench/sim.py, not a benchmark itself)
 - Offboard: a pymavlink companion on the FC's onboard link, as the UAV's offboard node does. Each
   mocap frame of the UAV drives it (sim time = the frame's timestamp): every second frame goes
   to the FC as ODOMETRY (MOCAP_NED, 50 Hz; the FC's position source is external vision), every
-  fifth a SET_POSITION_TARGET_LOCAL_NED (20 Hz). It switches to OFFBOARD, arms, climbs to 1.5 m
+  fifth a SET_POSITION_TARGET_LOCAL_NED (20 Hz); the telemetry the node does not read is switched
+  off as the node does (its `streams_off`). It switches to OFFBOARD, arms, climbs to 1.5 m
   and flies a 1 m square, 5 s a side. Positions come from mocap only, never from ground truth.
 
 The measurement window opens at the first /sim/profile after everything streams (every topic
@@ -43,7 +44,9 @@ from pymavlink import mavutil  # noqa: E402
 from std_msgs.msg import Float64MultiArray, String  # noqa: E402
 
 from py_nodes.qualisys.client import ClientConfig, QtmStreamClient  # noqa: E402
+from py_nodes.uav.link import STREAM_RETRY_S, message_id  # noqa: E402
 from sar_common.frames import LocalFrame, matrix_to_quat, quat_to_wxyz  # noqa: E402
+from sar_common.params import ParamSchema  # noqa: E402
 
 SIM_NODE = "/sim/simulator"
 EVENT_TOPICS = {"/sim/collisions"}   # published only when something happens: not waited for
@@ -51,6 +54,12 @@ MOCAP_NED, BODY_FRD = 18, 12
 MASK_POSITION = 0b110111111000
 PX4_OFFBOARD = 6
 HOVER_M, SIDE_M, LEG_S = 1.5, 1.0, 5.0
+OFFBOARD_SCHEMA = Path(__file__).resolve().parents[2] / "py_nodes" / "config" / "uav_offboard.yaml"
+
+
+def offboard_streams_off() -> list[str]:
+    """The telemetry the UAV's offboard node switches off on its link (its `streams_off` default)."""
+    return list(ParamSchema.from_yaml(OFFBOARD_SCHEMA).resolve({})["streams_off"])
 
 
 class Offboard:
@@ -70,6 +79,8 @@ class Offboard:
         self._armed_at: float | None = None
         self._next_request = 0.0
         self.max_height_m = 0.0
+        # as the offboard node (py_nodes/uav/link.py), the streams it does not read switched off
+        self.streams_off = {name: (message_id(name), None) for name in offboard_streams_off()}
 
     def on_frame(self, frame) -> None:
         self.frames += 1
@@ -118,6 +129,12 @@ class Offboard:
                 return
             kind = m.get_type()
             self.fc_messages[kind] = self.fc_messages.get(kind, 0) + 1
+            if kind in self.streams_off:
+                mid, asked = self.streams_off[kind]
+                if asked is None or self.t_s - asked >= STREAM_RETRY_S:
+                    self.streams_off[kind] = (mid, self.t_s)
+                    self.conn.mav.command_long_send(1, 1, mavutil.mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
+                                                    float(mid), -1.0, 0, 0, 0, 0, 0)
             if kind == "HEARTBEAT" and m.autopilot == mavutil.mavlink.MAV_AUTOPILOT_PX4:
                 self.armed = bool(m.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
                 self.offboard = (m.custom_mode >> 16) & 0xFF == PX4_OFFBOARD

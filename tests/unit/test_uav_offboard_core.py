@@ -2,6 +2,7 @@
 simulated flight controller over real MAVLink/UDP, in lock-step on sim time (no ROS, faster than
 real time): take-off, refused setpoints, velocity setpoints, supply signal, landing at a site,
 mocap degraded and lost. Every bound is in sim time; the truth is the FC model's state."""
+import collections
 import math
 
 import numpy as np
@@ -9,7 +10,7 @@ import pytest
 
 from py_nodes.uav.conversions import MAP_FRD, mocap_to_local, setpoint_to_local
 from py_nodes.uav.fcu_url import parse_fcu_url
-from py_nodes.uav.link import FcLink
+from py_nodes.uav.link import STREAM_RETRY_S, FcLink, message_id
 from py_nodes.uav.mocap_health import DEGRADED, LOST, OK, HealthConfig, MocapHealth
 from py_nodes.uav.nofly import Bounds, NoFlyMap
 from py_nodes.uav.offboard import OffboardConfig, OffboardCore, Telemetry
@@ -24,7 +25,7 @@ class Rig:
     """FC (sim time) + FcLink + MocapHealth + OffboardCore wired as the node wires them."""
 
     def __init__(self, nofly: NoFlyMap, cfg: OffboardConfig | None = None, frame="frd",
-                 vision_message="odometry", **fc_params):
+                 vision_message="odometry", streams_off=(), **fc_params):
         comp_port = free_udp_port()
         self.fc = FlightController.from_params({
             "onboard_port": 0, "gcs_enabled": False, "companion_port": comp_port, "start_x": START[0],
@@ -32,7 +33,8 @@ class Rig:
         fc_port = self.fc.endpoint.onboard_port
         self.frame = LocalFrame(frame)
         self.link = FcLink(parse_fcu_url(f"udp://127.0.0.1:{comp_port}@127.0.0.1:{fc_port}"),
-                           lambda: self.fc.time_s, vision_message=vision_message, local_frame=frame)
+                           lambda: self.fc.time_s, vision_message=vision_message, local_frame=frame,
+                           streams_off=streams_off)
         self.health = MocapHealth(HealthConfig())
         self.core = OffboardCore(cfg or OffboardConfig(), nofly, log=lambda lvl, t: self.logs.append(t))
         self.logs: list[str] = []
@@ -116,6 +118,24 @@ def nofly_zone(x0, y0, x1, y1) -> NoFlyMap:
     blocked = np.zeros((80, 100), bool)
     blocked[int(y0 / 0.1):int(y1 / 0.1), int(x0 / 0.1):int(x1 / 0.1)] = True
     return NoFlyMap(blocked, 0.1, (0.0, 0.0))
+
+
+def test_streams_it_does_not_read_are_switched_off_and_asked_again_when_they_come_back(rig):
+    r = rig(streams_off=("ATTITUDE", "ODOMETRY"))
+    seen = collections.Counter()
+    r.link.listeners.append(lambda m: seen.update([m.get_type()]))
+    r.run(3.0)
+    assert seen["ATTITUDE"] == 0 and seen["ODOMETRY"] == 0, seen
+    assert seen["ATTITUDE_QUATERNION"] >= 120 and seen["LOCAL_POSITION_NED"] >= 60, seen  # the rest kept
+    assert r.link.sent["stream_off"] == 2
+    # the FC back at its default rate (as after a reboot, or a request lost): asked again, once
+    r.link.conn.mav.command_long_send(1, 1, 511, 0, float(message_id("ATTITUDE")), 0, 0, 0, 0, 0, 0)
+    r.run(STREAM_RETRY_S + 1.0)
+    seen.clear()
+    r.run(2.0)
+    assert seen["ATTITUDE"] == 0 and r.link.sent["stream_off"] == 3
+    with pytest.raises(ValueError, match="NO_SUCH_MESSAGE"):
+        message_id("NO_SUCH_MESSAGE")
 
 
 def test_take_off_reaches_the_altitude_then_replies(rig):
