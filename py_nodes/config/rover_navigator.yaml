@@ -30,6 +30,7 @@ regulated_min_radius_m: {default: 0.6, type: float, min: 0.0, doc: "curvature re
 obstacle_scaling_dist_m: {default: 0.35, type: float, min: 0.0, doc: "obstacle-proximity regulation: closer than this to an obstacle along the next stretch of path (local costmap, distance from the inflation cost) the speed scales with distance / this [m]"}
 obstacle_min_scale: {default: 0.4, type: float, min: 0.0, max: 1.0, doc: "obstacle-proximity regulation: lowest speed factor"}
 approach_dist_m: {default: 0.6, type: float, min: 0.0, doc: "goal-approach regulation: within this of the path's end [m] the speed scales with the remaining distance (Nav2 RPP's approach_velocity_scaling_dist)"}
+reverse_approach_dist_m: {default: 0.2, type: float, min: 0.0, doc: "goal-approach regulation when reversing [m]: reverse goals are at most reverse_max_distance_m long and, while the Rover backs away from a person who comes on (TR 5.5.2), replaced every few cm; regulating over approach_dist_m of each held it at a third of its speed (0.8 m backed in 7.7 s instead of 4.6 s at 0.22 m/s)"}
 approach_min_speed_mps: {default: 0.04, type: float, min: 0.0, doc: "goal-approach regulation: lowest speed [m/s]"}
 xy_goal_tolerance_m: {default: 0.05, type: float, min: 0.005, max: 2.0, doc: "the goal is reached within this distance [m] (or on passing the path's end within twice it)"}
 yaw_goal_tolerance_rad: {default: 0.1, type: float, min: 0.005, max: 3.2, doc: "final heading tolerance [rad] of goals that have one (a zero quaternion = any heading)"}

@@ -17,7 +17,10 @@ Each step, for the robot pose on a path:
 - at the goal (within `xy_goal_tolerance_m` of the path's end) it turns in place to the final
   heading if the goal has one, and stops.
 Reversing (a short goal behind the Rover, TR §5.5.2) runs the same law on the Rover's back: the
-bearing is measured from its rear and v is negative, so the camera keeps facing forward.
+bearing is measured from its rear and v is negative, so the camera keeps facing forward. Its
+approach regulation is shorter (`reverse_approach_dist_m`): reverse goals are at most 1 m long and,
+backing away from a person who comes on, replaced every few centimetres; slowing over the last
+0.6 m of each would hold the Rover at a fraction of its speed the whole time.
 """
 from __future__ import annotations
 
@@ -43,6 +46,7 @@ class PursuitConfig:
     obstacle_scaling_dist_m: float = 0.35
     obstacle_min_scale: float = 0.4
     approach_dist_m: float = 0.6
+    reverse_approach_dist_m: float = 0.2
     approach_min_speed_mps: float = 0.04
     xy_goal_tolerance_m: float = 0.05
     yaw_goal_tolerance_rad: float = 0.1
@@ -142,8 +146,9 @@ class RegulatedPurePursuit:
             d = obstacle_dist_fn(pts)
             if d is not None and d < c.obstacle_scaling_dist_m:
                 v *= max(c.obstacle_min_scale, d / c.obstacle_scaling_dist_m)
-        if remaining < c.approach_dist_m:
-            v = min(v, max(c.approach_min_speed_mps, c.max_speed_mps * remaining / c.approach_dist_m))
+        approach = c.reverse_approach_dist_m if self.reverse else c.approach_dist_m
+        if remaining < approach:
+            v = min(v, max(c.approach_min_speed_mps, c.max_speed_mps * remaining / approach))
         v = max(v, c.min_speed_mps)
         w = kappa * v
         if abs(w) > c.max_yaw_rate_radps:

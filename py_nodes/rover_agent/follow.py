@@ -69,7 +69,7 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         dist = math.hypot(px - rx, py - ry)
         if dist < cfg.wanted_distance_m - cfg.reverse_margin_m or near_unseen:
             # too close (or coming closer): straight back along the line from the person, the
-            # longest reverse goal each time: the navigator slows over a goal's last 0.6 m, so a
+            # longest reverse goal each time: the navigator slows over a goal's last part, so a
             # goal only as far as the missing distance is driven slower than the person walks;
             # the goal is re-sent as the Rover moves and becomes an approach once d_w is back
             back = cfg.max_reverse_m

@@ -23,7 +23,7 @@ import rospy
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from geometry_msgs.msg import PoseStamped  # noqa: E402
+from geometry_msgs.msg import PoseStamped, Twist  # noqa: E402
 from nav_msgs.msg import OccupancyGrid, Odometry  # noqa: E402
 from sar_msgs.msg import AgentCommand, AgentState, DistressedPersonArray, ExplorationStatus  # noqa: E402
 from std_msgs.msg import Bool  # noqa: E402
@@ -48,7 +48,7 @@ def main() -> int:
     truth = reachable_truth(load_world(args.world), 0.05) if args.mode == "explore" else None
     lock = threading.Lock()
     rec = {"goals": [], "events": [], "status": [], "fractions": [], "follow": [], "complete_t": None,
-           "states": []}
+           "states": [], "cmd_vel": []}
     costmap = {"grid": None}
     gt = {}
 
@@ -120,6 +120,11 @@ def main() -> int:
         rospy.Subscriber(f"/sim/ground_truth/person_{args.color}", Odometry, on_gt(f"person_{args.color}"),
                          queue_size=5)
         rospy.Subscriber("/rover1/dp_state", DistressedPersonArray, on_dp, queue_size=5)
+
+        def on_cmd(msg: Twist):   # what the navigator commanded (speed, yaw rate), for diagnosis
+            with lock:
+                rec["cmd_vel"].append((now(), round(msg.linear.x, 3), round(msg.angular.z, 3)))
+        rospy.Subscriber("/rover1/cmd_vel", Twist, on_cmd, queue_size=20)
     pub = rospy.Publisher("/rover1/command", AgentCommand, queue_size=5, latch=True)
     wanted = "map_area" if args.mode == "explore" else "track"
     while not rospy.is_shutdown() and now() <= 0.0:

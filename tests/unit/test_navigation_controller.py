@@ -105,6 +105,23 @@ def test_a_short_goal_behind_is_driven_in_reverse():
     assert max(abs(yaw) for _, _, _, yaw, _ in run2.trace) > 2.5
 
 
+def test_a_reverse_goal_is_backed_to_at_speed_slowing_only_at_its_end():
+    # 0.8 m behind, as the Rover agent backs away from a person who came too close
+    def backing(cfg):
+        plant = RoverKinematics(x=2.0, y=1.0, yaw=0.0)
+        run = Run(lambda pose, g: PlanResult(True, [(pose.x, pose.y), (g.x, g.y)]), plant, cfg)
+        nav = run.go(Goal(1.2, 1.0, None), seconds=20.0)
+        assert nav.state == SUCCEEDED and nav.reverse and abs(plant.x - 1.2) <= 0.06
+        return run.trace[-1][0], min(v for *_, v in run.trace)
+
+    cfg = default_config()
+    took, fastest = backing(cfg)
+    assert fastest < -0.9 * cfg.pursuit.max_speed_mps, fastest   # up to cruise speed backwards
+    cfg.pursuit.reverse_approach_dist_m = cfg.pursuit.approach_dist_m
+    took_long, _ = backing(cfg)   # the forward approach regulation over 0.6 of the 0.8 m: far slower
+    assert took < 0.7 * took_long, (took, took_long)
+
+
 def test_stuck_against_a_wall_recovers_in_order_and_fails_with_the_reason():
     plant = RoverKinematics(blocked=True)  # the tracks spin, the Rover does not move forward
     cleared = []
