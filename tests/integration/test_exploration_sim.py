@@ -14,7 +14,7 @@ from tests.support import exploration_sim
 
 def test_explores_corridors_then_sweeps(tmp_path):
     world = "corridors"
-    r = exploration_sim.explore(tmp_path, world, sweep_goals=2, timeout_s=400.0)
+    r = exploration_sim.explore(tmp_path, world, rate=2.0, sweep_goals=2, timeout_s=400.0)
     goals = r["goals"]
     t0 = r["command_t"]
     final = r["fractions"][-1][1]

@@ -8,7 +8,7 @@ from tests.support import mapping_mocap
 
 
 def test_map_with_mocap_localisation_matches_the_world(tmp_path):
-    r = mapping_mocap.drive_and_map(tmp_path)
+    r = mapping_mocap.drive_and_map(tmp_path, rate=2.0)
     m = r["map"]
     print(f"map {m.info.width} x {m.info.height}, {r['occupied_cells']} occupied cells, "
           f"precision {r['precision_mocap']:.3f}, recall {r['recall_mocap']:.3f}; drive "
