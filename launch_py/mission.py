@@ -27,9 +27,11 @@ VENV_PYTHON = REPO / ".venv" / "bin" / "python"
 RVIZ_CONFIG = REPO / "launch_py" / "rviz" / "mission.rviz"
 DEFAULT_RATE = 2.0  # sim seconds per wall second (docs/mission.md: how it was chosen)
 
-# what a replay and the report need; camera images are left out (the trackers' estimates are in)
+# what a replay and the report need; camera images are left out (the trackers' estimates are in),
+# and so is /clock: `rosbag play --clock` publishes it from the messages' times (a recorded one
+# would be played beside it), and at 100 Hz it was a tenth of what the recorder wrote
 RECORD_TOPICS = [
-    "/clock", "/tf", "/tf_static", "/rosout_agg",
+    "/tf", "/tf_static", "/rosout_agg",
     "/mission/.*", "/rover1/agent_state", "/uav1/agent_state", "/rover1/command", "/uav1/command",
     "/rover1/dp_state", "/uav1/dp_state", "/rover1/dp_detections", "/uav1/dp_detections",
     "/sim/ground_truth/.*", "/sim/collisions", "/sim/rtf",

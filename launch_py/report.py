@@ -24,15 +24,14 @@ def read_bag(path: str | Path) -> dict:
     import rosbag
 
     d = {"states": [], "rescued": [], "agent_events": [], "truth": {}, "estimate": {}, "collisions": [],
-         "rtf": [], "map": None, "costmap": None, "clock": [], "sightings_first": {}, "last_state": None}
+         "rtf": [], "map": None, "costmap": None, "last_t": None, "sightings_first": {}, "last_state": None}
     est_topics = {"/rover1/odometry/map": "rover1", "/uav1/odom": "uav1"}
     last_detail: dict[str, str] = {}
     with rosbag.Bag(str(path)) as bag:
         for topic, msg, t in bag.read_messages():
             stamp = msg.header.stamp.to_sec() if hasattr(msg, "header") else t.to_sec()
-            if topic == "/clock":
-                d["clock"].append(msg.clock.to_sec())
-            elif topic == "/mission/state":
+            d["last_t"] = t.to_sec()   # the recorder's clock (sim time): the bag's end
+            if topic == "/mission/state":
                 if not d["states"] or d["states"][-1][1] != msg.state:
                     d["states"].append((stamp, msg.state))
                 d["last_state"] = msg
@@ -82,7 +81,7 @@ def build_report(d: dict, world=None, outcome: str | None = None, wall_time_s: f
     end_state = states[-1][1] if states else "init"
     end = next((t for t, s in states if s in TERMINAL), None)
     if end is None:
-        end = max([start] + d["clock"][-1:] + [t for t, _ in states])
+        end = max([start] + ([d["last_t"]] if d["last_t"] is not None else []) + [t for t, _ in states])
     if outcome is None:
         outcome = end_state if end_state in TERMINAL else "timeout"
     sim_time = max(0.0, end - start)
