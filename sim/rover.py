@@ -28,16 +28,25 @@ speed state s (track surface speed relative to the hull, what its encoder measur
   find 1.5-2x). The hull starts rotating once the tracks pull ``mu N phi(z)`` = 8.0 N each,
   which the motors reach above |u| = 0.37: the dead-zone-like turning friction of TR §5.3.2,
   with a near-linear speed/command relation above it.
+- driving, the yaw resistance falls with the turning radius R = |v| / |omega|: the Coulomb bound
+  above times 1 / (1 + k R / gauge), ``T = T_max |omega| / (|omega| + k |v| / gauge)``, after
+  Nikitin's empirical lateral-resistance coefficient of tracked vehicles, mu_t = mu_max /
+  (0.925 + 0.15 R / B) (Wong, Theory of Ground Vehicles, 7.2; k = `rover_turn_radius_coeff`,
+  0.925 taken as 1 so that R = 0 is the Coulomb model). Standing it changes nothing; at speed a
+  small differential steers on a wide arc, as real tracks do (their elements' sideways shear
+  builds up over a short contact time), where pure Coulomb friction would need the turn-in-place
+  differential for any radius.
 - rolling resistance ``c_rr N`` per track against the motion of its contact line; sideways
   sliding of the hull is resisted by Coulomb friction (mu m g), whose use reduces the yaw
   resistance (the turning centre moves along the tracks).
 The track/hull coupling is stiff (slip speeds of mm/s), so each physics step solves it
-linearised-implicitly: the two track forces at the end of the step and the yaw friction (stuck:
-whatever holds the yaw rate at zero, within its bound; else sliding at its bound) from one 2 x 2
-linear system, using the hull's mass and inertia; a track whose slip that would carry past
-zero (a saturated force near sticking) is solved again along the chord F/sigma. The hull has
-no friction with the floor in Bullet; the resulting force and torque are applied at the centre
-of mass, so Bullet's contacts handle walls and boxes.
+linearised-implicitly: the two track forces at the end of the step and the yaw friction (the law
+above at the end-of-step yaw rate, a quadratic's root; standing: whatever holds the yaw rate at
+zero, within its bound, else sliding at its bound) from one 2 x 2 linear system, using the
+hull's mass and inertia; a track whose slip that would carry past zero (a saturated force near
+sticking) is solved again along the chord F/sigma. The hull has no friction with the floor in
+Bullet; the resulting force and torque are applied at the centre of mass, so Bullet's contacts
+handle walls and boxes.
 """
 from __future__ import annotations
 
@@ -76,12 +85,13 @@ class DriveParams:
     motor_tau_s: float
     deadzone: float
     slip_speed_mps: float
+    turn_radius_coeff: float = 0.0
 
     @classmethod
     def from_config(cls, cfg) -> DriveParams:
         return cls(cfg["rover_mu"], cfg["rover_rolling_resistance"], cfg["rover_stall_force_n"],
                    cfg["rover_no_load_speed_mps"], cfg["rover_motor_tau_s"], cfg["rover_deadzone"],
-                   cfg["rover_slip_speed_mps"])
+                   cfg["rover_slip_speed_mps"], cfg["rover_turn_radius_coeff"])
 
 
 def apply_deadzone(u: float, deadzone: float) -> float:
@@ -189,7 +199,9 @@ class TrackDrive:
         # end-of-step track forces F (linearised), hull and tracks by backward Euler:
         # F_i = f0_i + k_i (ds_i - dg_i), ds_i = alpha_i (motor_i - F_i),
         # dg_i = h [sum_j F_j (1/m + side_i side_j hg^2/I) + x/m + side_i hg/I (y + T)]
-        f_l, f_r, torque = self._solve(k, f0, alpha, motor, x_force, y_moment, yaw_rate, turn_limit, h)
+        radius_rate = p.turn_radius_coeff * abs(v_fwd) / (2.0 * hg)
+        f_l, f_r, torque = self._solve(k, f0, alpha, motor, x_force, y_moment, yaw_rate, turn_limit,
+                                       radius_rate, h)
         # a track whose slip the tangent would carry past zero (saturated force near sticking)
         # is solved again along the chord F = (F / sigma) * sigma, which stops at zero
         redo = False
@@ -197,14 +209,17 @@ class TrackDrive:
             if slip[i] * (slip[i] + (f - f0[i]) / k[i]) < 0.0:
                 k[i], f0[i], redo = chord[i], chord[i] * slip[i], True
         if redo:
-            f_l, f_r, torque = self._solve(k, f0, alpha, motor, x_force, y_moment, yaw_rate, turn_limit, h)
+            f_l, f_r, torque = self._solve(k, f0, alpha, motor, x_force, y_moment, yaw_rate,
+                                           turn_limit, radius_rate, h)
         self.speeds[0] += alpha[0] * (motor[0] - f_l)
         self.speeds[1] += alpha[1] * (motor[1] - f_r)
         return f_l + f_r + x_force, f_lat, (f_r - f_l) * hg + y_moment + torque
 
-    def _solve(self, k, f0, alpha, motor, x_force, y_moment, yaw_rate, turn_limit, h):
-        """The linear system of `step`: (F_left, F_right, yaw friction T), with T the torque that
-        holds the yaw rate at zero, within +-turn_limit."""
+    def _solve(self, k, f0, alpha, motor, x_force, y_moment, yaw_rate, turn_limit, radius_rate, h):
+        """The linear system of `step`: (F_left, F_right, yaw friction T). T opposes the end-of-step
+        yaw rate w with T = -turn_limit * w / (|w| + radius_rate) (module text: the turning
+        resistance falls with the turning radius |v| / |w|); radius_rate 0 (standing) makes it the
+        Coulomb bound: whatever holds w at zero, within +-turn_limit."""
         m, inertia, hg = self.mass, self.inertia_z, self.half_gauge
         a_same = h * (1.0 / m + hg * hg / inertia)
         a_cross = h * (1.0 / m - hg * hg / inertia)
@@ -222,8 +237,20 @@ class TrackDrive:
         fb = ((a11 * r1[0] - a01 * r1[1]) / det, (a00 * r1[1] - a10 * r1[0]) / det)
         w_a = yaw_rate + h / inertia * ((fa[1] - fa[0]) * hg + y_moment)
         w_b = h / inertia * ((fb[1] - fb[0]) * hg + 1.0)
-        torque = _clamp(-w_a / w_b, turn_limit)
+        torque = -math.copysign(_resistance(abs(w_a), w_b, turn_limit, radius_rate), w_a)
         return fa[0] + fb[0] * torque, fa[1] + fb[1] * torque, torque
+
+
+def _resistance(w_free: float, w_per_torque: float, limit: float, rate: float) -> float:
+    """|T| of the yaw friction for a free end-of-step yaw rate w_free (what it would be without T)
+    and w = w_free - w_per_torque |T|: the root of |T| (w + rate) = limit * w with 0 <= w <= w_free,
+    w_per_torque |T|^2 - (w_free + rate + limit w_per_torque) |T| + limit w_free = 0, in its
+    cancellation-free form. rate 0 gives min(w_free / w_per_torque, limit): sticking or sliding."""
+    if w_per_torque <= 0.0:
+        return limit
+    b = w_free + rate + limit * w_per_torque
+    disc = max(0.0, b * b - 4.0 * w_per_torque * limit * w_free)
+    return 2.0 * limit * w_free / (b + math.sqrt(disc)) if b > 0.0 else 0.0
 
 
 def rover_urdf(name: str, p: RoverParams, rgba=(0.25, 0.25, 0.28, 1.0)) -> str:

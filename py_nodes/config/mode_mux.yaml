@@ -17,8 +17,7 @@ speed_gain_mps: {default: 0.434, type: float, min: 0.01, doc: "feed-forward: for
 speed_offset: {default: 0.095, type: float, min: 0.0, max: 0.9, doc: "feed-forward: common command at which the Rover starts rolling (the motors' 0.08 dead-zone plus rolling resistance; measured, same fit)"}
 yaw_gain_radps: {default: 2.07, type: float, min: 0.01, doc: "feed-forward: yaw rate per unit of differential command (right - left) / 2 above the offset [rad/s]; measured turning in place: 0.065 rad/s at 0.40, 0.272 at 0.50, 0.686 at 0.70, 1.307 at 1.0"}
 turn_offset_still: {default: 0.37, type: float, min: 0.0, max: 0.9, doc: "feed-forward dead-zone compensation: differential command at which the hull starts turning in place (the skid-steer friction, TR 5.3.2; docs/sim.md: above about 0.37)"}
-turn_offset_moving: {default: 0.28, type: float, min: 0.0, max: 0.9, doc: "the same while driving at moving_speed_mps or faster (measured at common 0.5, 0.17 m/s: 0.046 rad/s at 0.30, 0.152 at 0.35, 0.259 at 0.40); interpolated in between"}
-moving_speed_mps: {default: 0.15, type: float, min: 0.0, doc: "speed [m/s] from which turn_offset_moving applies"}
+turn_offset_speed: {default: 0.85, type: float, min: 0.0, doc: "how the turning offset fades while driving [rad/s per m/s]: the offset is turn_offset_still * |w| / (|w| + turn_offset_speed * |v|), since the turning resistance falls with the turning radius |v| / |w| (docs/sim.md, rover_turn_radius_coeff); fitted on the simulated Rover at 0.15-0.35 m/s, d 0.03-0.4: within 0.01 of the measured d up to 0.2, 0.03-0.05 high at 0.3-0.4; 0 = the full offset at every speed"}
 speed_kp: {default: 1.0, type: float, min: 0.0, doc: "speed PID proportional gain [command per m/s of error]"}
 speed_ki: {default: 3.0, type: float, min: 0.0, doc: "speed PID integral gain [command per m of accumulated error]"}
 speed_kd: {default: 0.0, type: float, min: 0.0, doc: "speed PID derivative gain on the measurement [command per m/s^2]"}

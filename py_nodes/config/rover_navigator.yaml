@@ -16,7 +16,7 @@ control_rate_hz: {default: 15.0, type: float, min: 2.0, max: 50.0, doc: "path-fo
 status_rate_hz: {default: 2.0, type: float, min: 0.1, max: 50.0, doc: "rate of the status messages while a goal is active [Hz of ROS time]"}
 max_pose_age_s: {default: 0.3, type: float, min: 0.0, max: 10.0, doc: "a TF pose older than this [s of ROS time] stops the Rover for that step (the state estimator publishes at 50 Hz; a stalled localisation must not leave the last command running); 0 = no check"}
 tf_timeout_s: {default: 0.2, type: float, min: 0.0, max: 5.0, doc: "how long to wait for the Rover's pose in TF each step [s]; no pose = the Rover stops for that step"}
-max_speed_mps: {default: 0.22, type: float, min: 0.02, max: 0.39, doc: "cruise speed [m/s]; the simulated Rover tops out at 0.393 m/s, but turning while driving needs a differential command of 0.3-0.4 on top of the forward part (docs/navigation.md), which leaves 0.22 m/s"}
+max_speed_mps: {default: 0.22, type: float, min: 0.02, max: 0.39, doc: "cruise speed [m/s]; the simulated Rover tops out at 0.393 m/s, but turning while driving needs a differential command on top of the forward part (docs/navigation.md: a 0.3 rad/s turn at 0.22 m/s needs d = 0.37 on top of c = 0.6), which leaves 0.22 m/s"}
 min_speed_mps: {default: 0.04, type: float, min: 0.0, max: 0.3, doc: "lowest forward speed while driving [m/s] (the regulations never go below it); the Rover rolls from about 0.01 m/s"}
 max_yaw_rate_radps: {default: 1.0, type: float, min: 0.1, max: 1.3, doc: "yaw-rate limit while driving [rad/s] (the speed drops to keep the curvature)"}
 lookahead_time_s: {default: 1.5, type: float, min: 0.0, max: 10.0, doc: "look-ahead distance per measured speed [s]: L = clamp(t |v|, min, max) (Nav2 RPP's lookahead_time)"}

@@ -145,7 +145,7 @@ def build_mux(p) -> ModeMux:
     p = SimpleNamespace(**p) if isinstance(p, dict) else p
     model = DriveModel(speed_gain_mps=p.speed_gain_mps, speed_offset=p.speed_offset,
                        yaw_gain_radps=p.yaw_gain_radps, turn_offset_still=p.turn_offset_still,
-                       turn_offset_moving=p.turn_offset_moving, moving_speed_mps=p.moving_speed_mps)
+                       turn_offset_speed=p.turn_offset_speed)
     motor = MotorController(MotorConfig(
         model=model, speed_pid=PidGains(p.speed_kp, p.speed_ki, p.speed_kd, p.speed_i_limit),
         yaw_pid=PidGains(p.yaw_kp, p.yaw_ki, p.yaw_kd, p.yaw_i_limit),

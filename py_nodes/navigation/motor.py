@@ -8,10 +8,12 @@ simulated Rover (docs/navigation.md, measured with sim.engine.Simulator at stead
   motors' dead-zone and rolling resistance (0.393 m/s at c = 1);
 - yaw rate w = 2.07 rad/s * (d - 0.37) turning in place for a differential command
   d = (right - left) / 2 (the skid-steer friction must be overcome before the hull turns:
-  TR §5.3.2's dead-zone), the offset falling to ~0.28 once the Rover drives (tracks that slip
-  lengthwise grip less sideways).
-The feed-forward inverts these lines, adding the offset (dead-zone compensation) only when a
-non-zero rate is asked for, so a zero request leaves the friction to hold the Rover. The PIDs add
+  TR §5.3.2's dead-zone). Driving at a speed v the turning resistance falls with the turning
+  radius v / w (docs/sim.md), and so does the offset: d = 0.37 * |w| / (|w| + 0.85 |v|) + w / 2.07
+  (within 0.01 of the measured d up to 0.2 at 0.15-0.35 m/s, 0.03-0.05 high at d 0.3-0.4), so
+  a gentle turn at speed needs a small differential, like a car's steering.
+The feed-forward inverts these, adding the offset (dead-zone compensation) only when a non-zero
+rate is asked for, so a zero request leaves the friction to hold the Rover. The PIDs add
 the correction of what the model gets wrong (load, slip, battery); their integrators are clamped
 and frozen while the output saturates in the error's direction (anti-windup). Saturation keeps
 the turn: when |c| + |d| would exceed 1 the forward part gives way first.
@@ -69,8 +71,7 @@ class DriveModel:
     speed_offset: float = 0.095        # c at which the Rover starts to roll
     yaw_gain_radps: float = 2.07       # dw/dd [rad/s per unit of differential command]
     turn_offset_still: float = 0.37    # d at which the hull starts turning in place
-    turn_offset_moving: float = 0.28   # the same while driving at >= moving_speed_mps
-    moving_speed_mps: float = 0.15
+    turn_offset_speed: float = 0.85    # offset = still * |w| / (|w| + this * |v|) [rad/s per m/s]
     min_rate_v_mps: float = 0.01       # below these a request is taken as zero (no offset added)
     min_rate_w_radps: float = 0.02
 
@@ -84,8 +85,7 @@ class DriveModel:
         """Differential command d for a yaw rate w [rad/s] at the measured speed v_meas [m/s]."""
         if abs(w) < self.min_rate_w_radps:
             return w / self.yaw_gain_radps
-        frac = min(1.0, abs(v_meas) / self.moving_speed_mps) if self.moving_speed_mps > 0 else 1.0
-        offset = self.turn_offset_still + frac * (self.turn_offset_moving - self.turn_offset_still)
+        offset = self.turn_offset_still * abs(w) / (abs(w) + self.turn_offset_speed * abs(v_meas))
         return math.copysign(offset + abs(w) / self.yaw_gain_radps, w)
 
 

@@ -1,9 +1,10 @@
-"""A kinematic model of the simulated tracked Rover for unit tests of the navigation (no Bullet):
-track commands → steady forward speed and yaw rate by the simulator's measured relations
-(docs/sim.md, docs/navigation.md: 0.393 m/s top speed, 1.31 rad/s turning in place at ±1, no
-turning below a differential command of ~0.37 standing, ~0.28 driving), reached with a first-order
-lag, integrated as a unicycle. `scale` and `offset_shift` make the plant differ from the motor
-controller's feed-forward model, so that the PIDs have something to correct."""
+"""A kinematic model of the simulated tracked Rover for unit tests of the navigation (no Bullet): track
+commands → steady forward speed and yaw rate by the simulator's measured relations (docs/sim.md,
+docs/navigation.md: 0.393 m/s top speed, 1.31 rad/s turning in place at ±1, no turning in place
+below a differential command of ~0.37, driving an offset that fades with the turning radius: d =
+0.37 |w| / (|w| + 0.85 |v|) + w / 2.07), reached with a first-order lag, integrated as a unicycle.
+`scale` and `offset_shift` make the plant differ from the motor controller's feed-forward model, so
+that the PIDs have something to correct."""
 from __future__ import annotations
 
 import math
@@ -23,7 +24,7 @@ class RoverKinematics:
     speed_offset: float = 0.095
     yaw_gain: float = 2.07
     turn_offset_still: float = 0.37
-    turn_offset_moving: float = 0.28
+    turn_offset_speed: float = 0.85
     tau_s: float = 0.1
     scale: float = 1.0          # multiplies both gains
     offset_shift: float = 0.0   # added to every offset
@@ -38,10 +39,12 @@ class RoverKinematics:
         c, d = (left + right) / 2, (right - left) / 2
         v = self.scale * self.speed_gain * max(0.0, abs(c) - self.speed_offset - self.offset_shift)
         v = math.copysign(v, c)
-        frac = min(1.0, abs(v) / 0.15)
-        off = (self.turn_offset_still + frac * (self.turn_offset_moving - self.turn_offset_still)
-               + self.offset_shift)
-        w = math.copysign(self.scale * self.yaw_gain * max(0.0, abs(d) - off), d)
+        # d = off |w| / (|w| + s |v|) + |w| / g solved for |w| >= 0: a quadratic
+        off = self.turn_offset_still + self.offset_shift
+        g, sv, dd = self.scale * self.yaw_gain, self.turn_offset_speed * abs(v), abs(d)
+        b = sv + g * off - g * dd
+        w = (math.sqrt(b * b + 4.0 * g * dd * sv) - b) / 2.0 if sv > 0.0 else g * max(0.0, dd - off)
+        w = math.copysign(w, d)
         return v, w
 
     def step(self, left: float, right: float, dt: float) -> None:

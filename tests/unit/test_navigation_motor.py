@@ -34,7 +34,11 @@ def test_feed_forward_inverts_the_measured_drive():
     for w in (0.1, 0.5, 1.2):
         d = model.differential(w, 0.0)
         assert plant.steady(-d, d)[1] == pytest.approx(w, abs=1e-3)
+    for v, w in ((0.15, 0.05), (0.25, 0.2), (0.3, 0.15)):  # driving: the offset fades with speed
+        c, d = model.common(v), model.differential(w, v)
+        assert plant.steady(c - d, c + d) == pytest.approx((v, w), abs=1e-3)
     assert model.common(0.0) == 0.0 and model.differential(0.0, 0.0) == 0.0  # no offset for zero
+    assert model.differential(0.05, 0.3) < 0.1 < 0.37 < model.differential(0.05, 0.0)
 
 
 @pytest.mark.parametrize("scale,shift", [(1.0, 0.0), (0.8, 0.04), (1.2, -0.04)])

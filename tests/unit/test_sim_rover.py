@@ -150,6 +150,40 @@ def test_turning_in_place_has_a_deadzone():
         assert math.hypot(x - 5.0, y - 4.0) < 0.02  # in place
 
 
+def yaw_rate_driving(common, differential, **cfg):
+    """Yaw rate [rad/s] and speed [m/s] over the 4th second of driving at (common - d, common + d)."""
+    world = parse_world({"arena": {"size": [30.0, 30.0]}, "agents": {"rover1": {"start": [15.0, 15.0, 0.0]}}})
+    with Simulator(config(motor_timeout_s=0.0, **cfg), world=world) as sim:
+        sim.set_motor_cmd("rover1", common - differential, common + differential)
+        sim.run_for(3.0)
+        (x0, y0, _), _ = sim.body_pose("rover1")
+        turned, prev = 0.0, yaw_of(sim)
+        for _ in range(round(1.0 / sim.dt_s)):
+            sim.step()
+            yaw = yaw_of(sim)
+            turned += math.remainder(yaw - prev, 2 * math.pi)
+            prev = yaw
+        (x1, y1, _), _ = sim.body_pose("rover1")
+    return turned, math.hypot(x1 - x0, y1 - y0)
+
+
+def test_a_small_differential_steers_at_speed_as_the_turning_radius_law_says():
+    """Standing, d = 0.1 does not turn the hull (the dead-zone above); driving, the resistance falls
+    with the turning radius (rover_turn_radius_coeff) and d = 0.1 steers on a wide arc. Where that
+    law is linear (wide arcs) the yaw rate scales with its coefficient (1.67x for 2x measured at
+    d = 0.1, where T = T_max w / (w + k v / gauge) is already past linear); with 0 (Coulomb at every
+    radius) the hull holds its heading up to d ~0.3 at any speed."""
+    w, v = yaw_rate_driving(0.7, 0.1)
+    assert v == pytest.approx(0.26, abs=0.01)
+    assert 0.03 < w < 0.08  # turning radius 3-9 m
+    w_stiffer, _ = yaw_rate_driving(0.7, 0.1, rover_turn_radius_coeff=0.3)
+    assert 1.5 < w_stiffer / w < 2.0
+    w_coulomb, _ = yaw_rate_driving(0.7, 0.2, rover_turn_radius_coeff=0.0)
+    assert abs(w_coulomb) < 0.005
+    w_pair = [yaw_rate_driving(c, 0.1)[0] for c in (0.45, 0.9)]
+    assert w_pair[0] < w < w_pair[1]  # at the same differential, faster is a tighter turn
+
+
 def test_motor_timeout_stops_the_tracks():
     world = parse_world({"arena": {"size": [10.0, 8.0]}, "agents": {"rover1": {"start": [2.0, 4.0, 0.0]}}})
     with Simulator(config(motor_timeout_s=0.5), world=world) as sim:
