@@ -217,7 +217,8 @@ class RoverAgent:
         if visible and all(holding(self.pose, q, self.follow_cfg, self.cfg.camera_hfov_rad)
                            for q in ((e.x, e.y), ahead)):
             return
-        goal = follow_goal(self.pose, (e.x, e.y), (e.vx, e.vy), visible, self.follow_cfg, self._reach())
+        goal = follow_goal(self.pose, (e.x, e.y), (e.vx, e.vy), visible, self.follow_cfg, self._reach(),
+                           self.throttle.last)
         if goal is None:
             self.detail = f"no free cell near the goal for {self.color}"
             return

@@ -57,8 +57,10 @@ def raw_goal(rover_xy: tuple[float, float], person_xy: tuple[float, float],
 
 def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float],
                 person_v: tuple[float, float], visible: bool, cfg: FollowConfig,
-                reach: Reachability | None) -> FollowGoal | None:
-    """The goal for this instant, moved to a goal cell of `reach` (None: no such cell near)."""
+                reach: Reachability | None, prev: FollowGoal | None = None) -> FollowGoal | None:
+    """The goal for this instant, moved to a goal cell of `reach` (None: no such cell near).
+    `prev`, the last goal sent: a reverse goal keeps to its side of straight back while that side
+    is nearly as good (`_reverse_goal`)."""
     rx, ry, _ = rover
     near_unseen = not visible and math.hypot(person_xy[0] - rx, person_xy[1] - ry) < \
         cfg.wanted_distance_m - cfg.reverse_margin_m
@@ -84,8 +86,9 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         yaw_of = None
     raw = (gx, gy)
     if reach is not None:
-        g = _reverse_goal(reach, rx, ry, gx, gy, (person_xy, yaw_of), cfg.wanted_distance_m) \
-            if kind == "reverse" else None
+        prev_xy = (prev.x, prev.y) if prev is not None and prev.kind == "reverse" else None
+        g = _reverse_goal(reach, rx, ry, gx, gy, (person_xy, yaw_of), cfg.wanted_distance_m,
+                          prev_xy) if kind == "reverse" else None
         g = g or reach.goal_near(gx, gy, cfg.goal_search_radius_m)
         if g is None:
             return None
@@ -98,31 +101,41 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
 
 
 REVERSE_FANS_RAD = (0.0, 0.35, -0.35, 0.7, -0.7, 1.05, -1.05)   # the navigator reverses within 65 deg
+SIDE_TIE_M = 0.15   # a reverse goal keeps its side of straight back while that side is this nearly as far
 
 
 def _reverse_goal(reach: Reachability, rx: float, ry: float, gx: float, gy: float,
                   person_path: tuple[tuple[float, float], tuple[float, float]],
-                  d_w: float) -> tuple[float, float] | None:
+                  d_w: float, prev_xy: tuple[float, float] | None = None) -> tuple[float, float] | None:
     """A reverse goal: of the rays straight back and 20, 40, 60 deg to either side (the navigator
     reverses within 65 deg of straight back), the farthest goal cell on each, the one farthest from
     the person's way from now to `lead_s` ahead (up to d_w; then the straighter). Straight back
     when there is room; to the side when a wall is behind (a corridor's end, a junction) or when
     the person will pass beside the Rover rather than at it (backing straight away from the
-    predicted point then leads across the person's way, or into the corridor's wall)."""
+    predicted point then leads across the person's way, or into the corridor's wall). A person
+    walking straight at the Rover scores both sides alike, and the estimate's jitter would switch
+    between them goal by goal, the Rover turning from one to the other while the person comes on:
+    after a reverse goal `prev_xy` the ray is kept on its side (or straight back) while it is within
+    SIDE_TIE_M of the best."""
     if math.hypot(gx - rx, gy - ry) < 1e-6:
         return None
     (ax, ay), (bx, by) = person_path
-    best, best_key = None, None
+    scored = []
     for a in REVERSE_FANS_RAD:
         c, s_ = math.cos(a), math.sin(a)
         ex = rx + (gx - rx) * c - (gy - ry) * s_
         ey = ry + (gx - rx) * s_ + (gy - ry) * c
         g = _straight_back(reach, rx, ry, ex, ey)
-        if g is None:
-            continue
-        key = (round(min(_segment_distance(g, (ax, ay), (bx, by)), d_w), 2), -abs(a))
-        if best_key is None or key > best_key:
-            best, best_key = g, key
+        if g is not None:
+            scored.append(((round(min(_segment_distance(g, (ax, ay), (bx, by)), d_w), 2), -abs(a)), a, g))
+    if not scored:
+        return None
+    key, a_best, best = max(scored, key=lambda k: k[0])
+    if prev_xy is not None and a_best != 0.0:
+        side = (gx - rx) * (prev_xy[1] - ry) - (gy - ry) * (prev_xy[0] - rx)   # > 0: prev to the left
+        kept = [k for k in scored if k[1] * side >= 0.0 and k[0][0] >= key[0] - SIDE_TIE_M]
+        if kept and a_best * side < 0.0:
+            best = max(kept, key=lambda k: k[0])[2]
     return best
 
 

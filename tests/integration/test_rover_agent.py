@@ -8,9 +8,8 @@ with ground truth:
   global costmap's value at the goal, in the costmap last published before it, is 0);
 - while the Rover's camera sees the person (after 5 s to settle) the true distance stays within
   d_w ± 0.3 m in at least 95 % of the images, also when the person turns back and walks straight
-  at the Rover. Met in seven of fifteen runs (91–99.6 %), so marked as an expected failure:
-  the Rover backs off at 0.13–0.27 m/s against the person's 0.25 m/s, because it cannot steer
-  faster than ~0.27 m/s (docs/exploration.md, Limits)."""
+  at the Rover. Met in five of six runs (95.9–99.0 %; 35 % in one whose chain stalled on the
+  loaded machine), so still marked as an expected failure (docs/exploration.md, Limits)."""
 import pytest
 
 from py_nodes.rover_agent.agent import default_config
@@ -50,10 +49,8 @@ def test_follows_round_the_corner_with_goals_outside_the_inflation(run):
     assert goals and all(g["cost"] == 0 for g in goals), [g for g in goals if g["cost"] != 0]
 
 
-@pytest.mark.xfail(strict=False, reason="not always: 91-99.6 % in fifteen runs (>= 95 % in seven, "
-                   "in the last two whole suites); the misses are the person walking at the Rover "
-                   "(0.25 m/s) in the north corridor while the Rover, steering, backs off at no more "
-                   "than ~0.27 m/s: the simulated hull turns only above a differential command of ~0.3 "
-                   "(docs/exploration.md, Limits)")
+@pytest.mark.xfail(strict=False, reason="not always: 95.9-99.0 % in five of six runs, 35 % in one whose "
+                   "whole chain stalled for ~1 s at a time on the loaded machine; the misses are the "
+                   "person turning back and walking at the Rover (docs/exploration.md, Limits)")
 def test_keeps_the_wanted_distance_while_visible(run):
     assert run["within_share"] >= 0.95

@@ -153,6 +153,29 @@ def test_reverse_goal_with_a_wall_behind_goes_back_to_the_side():
     assert abs(math.remainder(bearing, 2 * math.pi)) > 2.0
 
 
+def test_reverse_goals_keep_their_side_while_it_is_nearly_as_good():
+    """The wall-behind case with the person 6 cm east of the Rover's line: west ends a little
+    farther from it, so a first goal goes west; after a goal east (the estimate jittered the other
+    way a moment ago) the next stays east, as the two are within SIDE_TIE_M, rather than turning
+    the Rover from one side to the other while the person comes on. A side much worse is left."""
+    from py_nodes.rover_agent.follow import SIDE_TIE_M, FollowGoal, _segment_distance
+    cm = open_room()
+    reach = Reachability(cm, (4.0, 0.9), goal_max_cost=0)
+    rover, person = (4.0, 0.9, math.pi / 2), (4.06, 1.5)
+    free = follow_goal(rover, person, (0.0, 0.0), True, CFG, reach)
+    assert free.kind == "reverse" and free.x < 4.0 - 0.3, (free.x, free.y)
+    east = FollowGoal(4.6, 0.6, math.pi / 2, "reverse", (4.6, 0.6), 0.0)
+    kept = follow_goal(rover, person, (0.0, 0.0), True, CFG, reach, prev=east)
+    assert kept.kind == "reverse" and kept.x > 4.0 + 0.3 and cm.value_at(kept.x, kept.y) == 0
+    d_free = min(_segment_distance((free.x, free.y), person, person), CFG.wanted_distance_m)
+    d_kept = min(_segment_distance((kept.x, kept.y), person, person), CFG.wanted_distance_m)
+    assert d_kept >= d_free - SIDE_TIE_M - 1e-6
+    approach = FollowGoal(4.6, 1.2, math.pi / 2, "approach", (4.6, 1.2), 0.0)   # only after a reverse
+    assert follow_goal(rover, person, (0.0, 0.0), True, CFG, reach, prev=approach).x < 4.0
+    far_east = (4.5, 1.5)          # now east ends far nearer the person than west: it goes west
+    assert follow_goal(rover, far_east, (0.0, 0.0), True, CFG, reach, prev=east).x < 4.0
+
+
 def test_a_person_about_to_pass_beside_the_rover_is_backed_off_from_along_its_way():
     """The corridors case: the person walks south at 0.25 m/s and will pass 0.36 m east of the
     Rover; 2 s ahead it is beside the Rover, so straight away from that point is west, across the
