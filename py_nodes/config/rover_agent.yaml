@@ -31,3 +31,6 @@ drive_timeout_s: {default: 300.0, type: float, min: 1.0, doc: "[s] drive_to_dp f
 look_around_step_rad: {default: 2.0944, type: float, min: 0.2, max: 3.1, doc: "[rad] drive_to_dp at the target without seeing the person: turn-in-place goals of this"}
 look_around_goals: {default: 3, type: int, min: 0, max: 20, doc: "how many such turns before waiting for a newer target (3 x 120 deg = a full turn)"}
 camera_hfov_rad: {default: 1.0856, type: float, min: 0.05, max: 3.1, doc: "[rad] the forward camera's horizontal field of view (62.2 deg): holding requires the person inside its middle third"}
+unseen_in_view_s: {default: 1.0, type: float, min: 0.1, doc: "[s] track: the own estimate in clear view of the camera (inside its field of view, unseen_in_view_min_m to unseen_in_view_max_m away, nothing on the costmap between) and no person seen there for this long contradicts it: the person left the view elsewhere, and the Rover turns to look past where it was last seen instead of chasing the prediction (TR 8.1.1)"}
+unseen_in_view_min_m: {default: 0.4, type: float, min: 0.0, doc: "[m] nearer than this an unseen estimate is not contradicted (a person that close may be under or beside the image)"}
+unseen_in_view_max_m: {default: 3.0, type: float, min: 0.1, doc: "[m] farther than this an unseen estimate is not contradicted (the detector's reliable range, docs/vision.md)"}

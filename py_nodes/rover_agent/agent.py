@@ -68,6 +68,9 @@ class AgentConfig:
     look_around_step_rad: float
     look_around_goals: int
     camera_hfov_rad: float
+    unseen_in_view_s: float
+    unseen_in_view_min_m: float
+    unseen_in_view_max_m: float
 
     @classmethod
     def from_params(cls, p: dict) -> AgentConfig:
@@ -105,6 +108,9 @@ class RoverAgent:
         self._started = 0.0
         self._lost_reported = False
         self._look_left = 0
+        self._seen: tuple[float, float, float] | None = None  # last sighting: x, y, bearing off heading
+        self._unseen_since: float | None = None   # since when the estimate is in clear view, unseen
+        self._looking = False                     # contradicted: looking past the last sighting
         self._nav_active = False
         self._exploring = False
 
@@ -123,6 +129,8 @@ class RoverAgent:
         self._started = self._last_live = now
         self._lost_reported = False
         self._look_left = self.cfg.look_around_goals
+        self._seen = self._unseen_since = None
+        self._looking = False
         self._announced = {c for c, e in self.own.items() if e.visible and not e.lost}
         self.throttle.reset()
         if command == MAP_AREA:
@@ -211,6 +219,18 @@ class RoverAgent:
             self._lost_reported = False
             self.busy = True
         visible = self.own.get(self.color) is e and e.visible
+        if self._contradicted(e, visible, now):
+            # the camera looks at the estimate and sees nobody: the person left the view on the side
+            # where it was last seen; turn past that sighting by half the field of view to look
+            rx, ry, yaw = self.pose
+            sx, sy, side = self._seen
+            look = math.atan2(sy - ry, sx - rx) + math.copysign(self.cfg.camera_hfov_rad / 2, side)
+            goal = FollowGoal(rx, ry, look, "look", (rx, ry), 0.0)
+            if self.throttle.due(goal, now):
+                self.throttle.sent(goal, now)
+                self._send(rx, ry, look, "follow_look")
+                self.detail = f"following {self.color}: look"
+            return
         # holding only while the person stays in the band: where it is and where it will be lead_s
         # ahead (one walking at the Rover must make it back off before it is too close)
         ahead = (e.x + e.vx * self.cfg.lead_s, e.y + e.vy * self.cfg.lead_s)
@@ -226,6 +246,33 @@ class RoverAgent:
             self.throttle.sent(goal, now)
             self._send(goal.x, goal.y, goal.yaw, f"follow_{goal.kind}")
             self.detail = f"following {self.color}: {goal.kind}"
+
+    def _contradicted(self, e: Estimate, visible: bool, now: float) -> bool:
+        """Whether the own estimate has been in clear view of the camera for unseen_in_view_s without
+        the person being seen; then it stays contradicted until the person is seen again or
+        another agent's estimate takes over. Keeps the last sighting."""
+        c = self.cfg
+        rx, ry, yaw = self.pose
+        if visible:
+            self._seen = (e.x, e.y, math.remainder(math.atan2(e.y - ry, e.x - rx) - yaw, 2 * math.pi))
+            self._unseen_since = None
+            self._looking = False
+            return False
+        if self._looking and self.own.get(self.color) is e:
+            return True
+        dist = math.hypot(e.x - rx, e.y - ry)
+        bearing = math.remainder(math.atan2(e.y - ry, e.x - rx) - yaw, 2 * math.pi)
+        in_view = (self.own.get(self.color) is e and self._seen is not None
+                   and abs(bearing) < c.camera_hfov_rad / 2 * 0.8
+                   and c.unseen_in_view_min_m <= dist <= c.unseen_in_view_max_m
+                   and (self.costmap is None or self.costmap.line_of_sight((rx, ry), (e.x, e.y))))
+        if not in_view:
+            self._unseen_since = None
+            return False
+        if self._unseen_since is None:
+            self._unseen_since = now
+        self._looking = now - self._unseen_since >= c.unseen_in_view_s
+        return self._looking
 
     def _drive(self, now: float) -> None:
         c = self.cfg

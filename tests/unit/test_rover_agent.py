@@ -119,6 +119,49 @@ def test_track_follows_at_d_w_and_reports_lost(agent):
     assert not a.busy and not a.task_succeeded and ports.calls[-1] == "cancel"
 
 
+def test_track_looks_past_the_last_sighting_when_the_camera_contradicts_the_estimate(agent):
+    """Last seen at the left edge of the image; then the tracker's prediction sits 1 m straight
+    ahead, in clear view, and the camera sees nobody there: after unseen_in_view_s the Rover stops
+    chasing the prediction and turns to look past the sighting, by half the field of view, and
+    keeps looking until the person is seen again."""
+    a, ports = agent
+    c = a.cfg
+    a.on_command(TRACK, "blue", None, 0.0)
+    a.on_own_estimates([person(x=3.0, y=3.42, t=0.1)], 0.1)      # seen at bearing +0.40 rad
+    a.step(0.1)
+    t = 0.5
+    while t < 0.5 + c.unseen_in_view_s - 0.1:
+        a.on_own_estimates([person(x=3.0, y=3.0, visible=False, t=t)], t)
+        a.step(t)
+        t += 0.1
+    assert ports.goals[-1][3] == "follow_chase"    # not yet contradicted: the estimate is chased
+    while t < 0.6 + c.unseen_in_view_s:
+        a.on_own_estimates([person(x=3.0, y=3.0, visible=False, t=t)], t)
+        a.step(t)
+        t += 0.1
+    x, y, yaw, purpose = ports.goals[-1]
+    assert purpose == "follow_look" and (x, y) == (2.0, 3.0)
+    assert yaw == pytest.approx(math.atan2(0.42, 1.0) + c.camera_hfov_rad / 2, abs=1e-6)
+    # the prediction drifts out of the view: still looking, not chasing it
+    t += 1.0
+    a.on_own_estimates([person(x=4.5, y=1.0, visible=False, t=t)], t)
+    a.step(t)
+    assert a.detail.endswith("look")
+    t += 1.0
+    a.on_own_estimates([person(x=5.0, y=3.0, visible=True, t=t)], t)   # seen again: followed
+    a.step(t)
+    assert ports.goals[-1][3] == "follow_approach"
+    # an unseen estimate behind a wall is not contradicted (the camera cannot see it): chased
+    data = room().data.copy()
+    data[:, 35:37] = 100                                    # a wall at x = 3.5-3.7 m
+    a.on_costmap(costmap_of(Grid(data, 0.1, 0.0, 0.0)))
+    for _ in range(30):
+        t += 0.1
+        a.on_own_estimates([person(x=4.5, y=3.0, visible=False, t=t)], t)
+        a.step(t)
+    assert not a.detail.endswith("look")
+
+
 def test_track_never_sends_a_goal_into_inflation(agent):
     a, ports = agent
     cm = room()
