@@ -253,16 +253,17 @@ class RoverAgent:
         another agent's estimate takes over. Keeps the last sighting."""
         c = self.cfg
         rx, ry, yaw = self.pose
+        bearing = wrap_pi(math.atan2(e.y - ry, e.x - rx) - yaw)
         if visible:
-            self._seen = (e.x, e.y, math.remainder(math.atan2(e.y - ry, e.x - rx) - yaw, 2 * math.pi))
+            self._seen = (e.x, e.y, bearing)
             self._unseen_since = None
             self._looking = False
             return False
-        if self._looking and self.own.get(self.color) is e:
+        own = self.own.get(self.color) is e
+        if self._looking and own:
             return True
         dist = math.hypot(e.x - rx, e.y - ry)
-        bearing = math.remainder(math.atan2(e.y - ry, e.x - rx) - yaw, 2 * math.pi)
-        in_view = (self.own.get(self.color) is e and self._seen is not None
+        in_view = (own and self._seen is not None
                    and abs(bearing) < c.camera_hfov_rad / 2 * 0.8
                    and c.unseen_in_view_min_m <= dist <= c.unseen_in_view_max_m
                    and (self.costmap is None or self.costmap.line_of_sight((rx, ry), (e.x, e.y))))
