@@ -31,6 +31,7 @@ from sensor_msgs.msg import CameraInfo
 
 from py_nodes.uav_nav.agent import COLLECT, DELIVER, LAND, Agent
 from py_nodes.uav_nav.grid import Grid, Validity, load_no_fly
+from py_nodes.uav_nav.safety import PersonWays
 from py_nodes.uav_nav.search import fov_from_intrinsics
 from py_nodes.uav_nav.tasks import Estimate, Nav, Pose, collect_task, deliver_task, land_task, nav_config
 from sar_common.frames import yaw_of_quat
@@ -70,6 +71,7 @@ class RosIo:
         self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
         self._tf_listener = tf2_ros.TransformListener(self.tf)
         self.dp: dict[str, dict[str, Estimate]] = {"uav": {}, "rover": {}}
+        self.ways = PersonWays(p.way_spacing_m)
         self.rover: tuple[float, float, float, float] | None = None   # x, y, z, stamp
         self.supply = tuple(p.supply_point) if len(p.supply_point) == 2 else None
         self.fov = (math.radians(p.camera_hfov_deg), math.radians(p.camera_vfov_deg))
@@ -120,6 +122,8 @@ class RosIo:
                 self.dp[source][d.color] = Estimate(d.position.x, d.position.y, d.velocity.x, d.velocity.y,
                                                     msg.header.stamp.to_sec(), d.visible, d.lost)
                 seen[d.color] = (d.visible, d.lost)
+                if d.visible:
+                    self.ways.add(d.color, d.position.x, d.position.y)
         return seen
 
     # ---- Io ---------------------------------------------------------------------------------------
@@ -151,6 +155,13 @@ class RosIo:
         with self.lock:
             return [(e.x, e.y) for src in self.dp.values() for e in src.values()
                     if now - e.stamp <= self.p.safety_person_timeout_s]
+
+    def person_ways(self) -> list[tuple[float, float]]:
+        now = self.now()
+        with self.lock:
+            heading = [(e.x, e.y, e.vx, e.vy) for src in self.dp.values() for e in src.values()
+                       if now - e.stamp <= self.p.safety_person_timeout_s and not e.lost]
+            return self.ways.points(heading, self.p.way_horizon_s)
 
     def rover_position(self) -> tuple[float, float, float] | None:
         r = self.rover

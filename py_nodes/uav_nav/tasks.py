@@ -14,6 +14,8 @@ from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+import numpy as np
+
 from py_nodes.uav_nav.grid import Validity
 from py_nodes.uav_nav.pursuit import PurePursuit, PursuitConfig, hold_velocity
 from py_nodes.uav_nav.safety import (
@@ -73,6 +75,7 @@ class Io(Protocol):
     def velocity(self, vx: float, vy: float, vz: float) -> None: ...
     def person(self, color: str, source: str) -> Estimate | None: ...   # source: "uav" or "rover"
     def persons_xy(self) -> list[tuple[float, float]]: ...             # every known person (safety)
+    def person_ways(self) -> list[tuple[float, float]]: ...            # where persons walked / head
     def rover_position(self) -> tuple[float, float, float] | None: ...   # mocap, map [m]
     def supply_point(self) -> tuple[float, float] | None: ...
     def camera_fov(self) -> tuple[float, float]: ...                   # (hfov, vfov) [rad]
@@ -109,6 +112,8 @@ class NavConfig:
     land_on_site: bool = True            # offboard land with the site (straight above it) or `here`
     rover_deck_offset_m: float = 0.06    # [m] the Rover's deck above its mocap body origin
     rover_clearance_m: float = 0.8       # [m] a floor landing site at least this far from the Rover
+    way_clearance_m: float = 0.8         # [m] ... a landing "here" this far from the persons' ways
+    landing_search_m: float = 3.0        # [m] ... looked for this far from where the UAV is
     setpoint_lookahead_s: float = 1.0    # [s] the offboard node refuses a twist leading (in this time)
     setpoint_arena_margin_m: float = 0.35  # [m] ... closer to the arena's edge than its margin or into a zone
     search_axis: str = "auto"
@@ -134,7 +139,8 @@ def nav_config(p) -> NavConfig:
         signal_tolerance_m=p.signal_tolerance_m, signal_timeout_s=p.signal_timeout_s,
         low_altitude_margin_m=p.low_altitude_margin_m, land_clear_timeout_s=p.land_clear_timeout_s,
         land_on_site=p.land_on_site, rover_deck_offset_m=p.rover_deck_offset_m,
-        rover_clearance_m=p.rover_clearance_m,
+        rover_clearance_m=p.rover_clearance_m, way_clearance_m=p.way_clearance_m,
+        landing_search_m=p.landing_search_m,
         setpoint_lookahead_s=p.setpoint_lookahead_s, setpoint_arena_margin_m=p.setpoint_arena_margin_m,
         search_axis=p.search_axis,
         sweep=SweepConfig(overlap_m=p.sweep_overlap_m, wall_clearance_m=p.wall_clearance_m,
@@ -519,29 +525,49 @@ def following_signal(nav: Nav, color: str, low_m: float,
                   f"at most {worst[0]:.2f} m from the estimate, back at {c.altitude_m:.2f} m")
 
 
-def clear_of_rover(site: tuple[float, float], rover, clearance_m: float, valid) -> tuple[float, float]:
-    """The site, or if the Rover (x, y, ...) is nearer than `clearance_m`, the allowed point at that
-    distance from the Rover nearest to the site (24 directions; the site itself if none is
-    allowed)."""
-    if rover is None or clearance_m <= 0.0:
+def clear_landing_site(site: tuple[float, float], rover, rover_clearance_m: float,
+                       ways: list[tuple[float, float]], way_clearance_m: float, valid,
+                       search_m: float = 3.0, step_m: float = 0.25) -> tuple[float, float]:
+    """The site if it is clear: at least `rover_clearance_m` from the Rover (x, y, ...) and
+    `way_clearance_m` from every point of `ways` (where persons walked and head: a landed UAV is an
+    obstacle they walk into). Else the nearest clear allowed point on rings `step_m` apart around
+    it, out to `search_m` (24 directions each); none clear: the allowed one of them farthest from
+    the Rover and the ways (the site itself if none is allowed)."""
+    pts = np.asarray(ways, float).reshape(-1, 2)
+
+    def margin(x: float, y: float) -> float:
+        """The smallest distance beyond a clearance (>= 0: clear)."""
+        m = math.inf
+        if len(pts):
+            m = float(np.sqrt(np.min((pts[:, 0] - x) ** 2 + (pts[:, 1] - y) ** 2))) - way_clearance_m
+        if rover is not None and rover_clearance_m > 0.0:
+            m = min(m, math.hypot(rover[0] - x, rover[1] - y) - rover_clearance_m)
+        return m
+
+    if margin(*site) >= -1e-9:
         return site
-    dx, dy = site[0] - rover[0], site[1] - rover[1]
-    if math.hypot(dx, dy) >= clearance_m:
-        return site
-    away = math.atan2(dy, dx) if math.hypot(dx, dy) > 1e-6 else 0.0
-    for k in range(24):   # 0, +15, -15, +30 ... degrees from straight away from the Rover
-        a = away + math.radians(15.0) * ((k + 1) // 2) * (1 if k % 2 else -1)
-        q = (rover[0] + clearance_m * math.cos(a), rover[1] + clearance_m * math.sin(a))
-        if valid(*q):
-            return q
-    return site
+    best, best_margin = site, -math.inf
+    for ring in range(1, int(search_m / step_m + 1e-9) + 1):
+        r = ring * step_m
+        for k in range(24):
+            a = math.radians(15.0) * k
+            q = (site[0] + r * math.cos(a), site[1] + r * math.sin(a))
+            if not valid(*q):
+                continue
+            m = margin(*q)
+            if m >= -1e-9:
+                return q
+            if m > best_margin:
+                best, best_margin = q, m
+    return best
 
 
 def land_task(nav: Nav, site: tuple[float, float] | None, on_rover: bool) -> Task:
     """TR §6.9: fly above the site with the planner (on the Rover: above its deck, following it),
     hold there, then the offboard node's landing (descend, land, disarm). No descent while a
     known person is within the safety radius of the site (TR §6.7.3); a floor site next to the
-    Rover (landing "here" above the person the Rover follows) is moved clear of it."""
+    Rover is moved clear of it, and a landing "here" (the mission's end: above the person just
+    rescued, the Rover following it) also clear of the persons' ways."""
     c, io = nav.c, nav.io
     if not io.airborne():
         call = yield from wait(io.call("land", here=True, site=None))
@@ -551,10 +577,12 @@ def land_task(nav: Nav, site: tuple[float, float] | None, on_rover: bool) -> Tas
             r = io.rover_position()
             return None if r is None else (r[0], r[1], 0.0, 0.0)
     else:
+        ways = []
         if site is None:
             pose = yield from nav.current_pose()
-            site = (pose.x, pose.y)
-        fixed = clear_of_rover(site, io.rover_position(), c.rover_clearance_m, io.validity)
+            site, ways = (pose.x, pose.y), io.person_ways()
+        fixed = clear_landing_site(site, io.rover_position(), c.rover_clearance_m, ways, c.way_clearance_m,
+                                   io.validity, c.landing_search_m)
 
         def target():
             return (fixed[0], fixed[1], 0.0, 0.0)

@@ -102,6 +102,7 @@ class PointMassIo:
     # (color, source) -> callable t -> (x, y, vx, vy[, visible]) or None (no estimate)
     persons: dict = field(default_factory=dict)
     rover: tuple | None = (5.0, 4.0)
+    ways: list = field(default_factory=list)        # person_ways()
     supply: tuple | None = (1.0, 4.0)
     calls: list = field(default_factory=list)       # (t, name, request)
     trace: list = field(default_factory=list)       # (t, x, y, z)
@@ -131,6 +132,9 @@ class PointMassIo:
 
     def persons_xy(self):
         return [v[:2] for v in (f(self.t) for f in self.persons.values()) if v is not None]
+
+    def person_ways(self):
+        return list(self.ways)
 
     def rover_position(self):
         return None if self.rover is None else (self.rover[0], self.rover[1], 0.06)

@@ -7,12 +7,12 @@ import pytest
 
 from py_nodes.uav_nav.agent import Agent, Report, landing_site
 from py_nodes.uav_nav.grid import Validity
-from py_nodes.uav_nav.safety import SafetyConfig, safe_altitude, safe_low_altitude, tracking_goal
+from py_nodes.uav_nav.safety import PersonWays, SafetyConfig, safe_altitude, safe_low_altitude, tracking_goal
 from py_nodes.uav_nav.tasks import (
     Executor,
     Nav,
     NavConfig,
-    clear_of_rover,
+    clear_landing_site,
     collect_task,
     deliver_task,
     land_task,
@@ -208,7 +208,37 @@ def test_a_floor_landing_next_to_the_rover_moves_clear_of_it():
     _, _, req = [c for c in io.calls if c[1] == "land"][-1]
     x, y = req["site"][:2]
     assert math.hypot(x - 5.3, y - 2.0) == pytest.approx(0.8, abs=1e-6) and x < 5.3
-    assert clear_of_rover((3.0, 1.5), (5.3, 2.0), 0.8, io.validity) == (3.0, 1.5)
+    assert clear_landing_site((3.0, 1.5), (5.3, 2.0), 0.8, [], 0.8, io.validity) == (3.0, 1.5)
+
+
+def test_a_landing_here_keeps_clear_of_the_persons_ways():
+    """The mission's end: the UAV above the person just rescued, who walks on along y = 2 (seen
+    from x = 2 to 5, heading +x), the Rover behind it. The UAV lands on the nearest site at least
+    0.8 m from every seen point, the way ahead and the Rover, and not farther than it must."""
+    ways = PersonWays(spacing_m=0.2)
+    for i in range(13):
+        ways.add("blue", 2.0 + 0.25 * i, 2.0)
+    assert len(ways.seen["blue"]) == 13
+    ways.add("blue", 5.1, 2.0)                       # closer than the spacing: not kept
+    assert len(ways.seen["blue"]) == 13
+    pts = ways.points([(5.0, 2.0, 0.3, 0.0)], horizon_s=10.0)
+    assert max(x for x, _ in pts) == pytest.approx(8.0)   # 3 m ahead at 0.3 m/s
+    io, nav = setup(x=5.0, y=2.0, z=2.0)
+    io.rover = (4.0, 2.0)
+    io.ways = pts
+    ex = Executor()
+    h = ex.start("land", land_task(nav, None, on_rover=False))
+    assert run(io, ex, 60.0, until=lambda: h.done.is_set()) and h.ok
+    _, _, req = [c for c in io.calls if c[1] == "land"][-1]
+    x, y = req["site"][:2]
+    assert min(math.hypot(x - px, y - py) for px, py in pts) >= 0.8 - 1e-6
+    assert math.hypot(x - 4.0, y - 2.0) >= 0.8 - 1e-6
+    assert io.validity(x, y) and math.hypot(x - 5.0, y - 2.0) <= 1.0 + 1e-6   # the first ring clear
+    assert (io.x, io.y, io.z) == pytest.approx((x, y, 0.0), abs=0.11)
+    # nothing clear within the search: the allowed point farthest from the ways
+    crowd = [(5.0 + 0.2 * i, 2.0 + 0.2 * j) for i in range(-10, 11) for j in range(-10, 11)]
+    q = clear_landing_site((5.0, 2.0), None, 0.8, crowd, 0.8, io.validity, search_m=1.0)
+    assert io.validity(*q) and min(math.hypot(q[0] - px, q[1] - py) for px, py in crowd) > 0.05
 
 
 def test_landing_site_of_a_command():
