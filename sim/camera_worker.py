@@ -8,23 +8,32 @@ The worker holds a copy of each camera's caster, random streams and drift state 
 when it starts; it renders the requests in order, so the images are the same, bit for bit, as
 the simulator's own caster would give in-process.
 
+The images come back through shared memory (a memfd both processes map: `SLOTS` slots of the
+largest frame): the request names a free slot, the worker writes the image there and answers with
+a few bytes. A 230 kB image through the socket instead took several round trips of the socket's
+buffer, each waking the other process (py-spy: ~12 % of the simulator's main thread in the
+socket's recv and send). With every slot in use, the image comes through the socket (slot -1).
+
     worker = CameraWorker([caster_a, caster_b])   # RayCasters of the simulator's cameras
     worker.request(0, pos, rot, posed, skip, t_s, twist)   # posed = BulletScene.posed(skip)
     bgr, cpu_s = worker.result()                  # the oldest request's image, the worker's CPU time
 """
 from __future__ import annotations
 
+import mmap
 import os
 import socket
 import subprocess
 import sys
 import time
+from collections import deque
 from multiprocessing.connection import Connection
 from pathlib import Path
 
 import numpy as np
 
 _REPO = Path(__file__).resolve().parents[1]
+SLOTS = 8   # frames in flight at once: 2 cameras at 15 Hz with 50 ms latency have at most 4
 
 
 class _PosedScene:
@@ -54,12 +63,13 @@ def _caster_state(caster) -> dict:
     return state
 
 
-def _serve(conn) -> None:
+def _serve(conn, shm_fd: int) -> None:
     from sim.camera import RayCaster
     try:
-        states = conn.recv()
+        states, slot_bytes = conn.recv()
     except (EOFError, OSError):
         return
+    shm = mmap.mmap(shm_fd, slot_bytes * SLOTS)
     casters = []
     for state in states:
         caster = RayCaster.__new__(RayCaster)
@@ -74,13 +84,17 @@ def _serve(conn) -> None:
             return
         if req is None:
             return
-        index, pos, rot, posed, skip, t_s, twist = req
+        index, slot, pos, rot, posed, skip, t_s, twist = req
         t0 = time.thread_time()
         caster = casters[index]
         caster.scene.arrays = posed
         bgr = caster.render(pos, rot, skip_bodies=skip, t_s=t_s, twist=twist).bgr
-        conn.send((bgr.shape, time.thread_time() - t0))
-        conn.send_bytes(np.ascontiguousarray(bgr).reshape(-1))
+        if slot >= 0:
+            np.ndarray(bgr.shape, np.uint8, shm, slot * slot_bytes)[...] = bgr
+            conn.send((bgr.shape, time.thread_time() - t0))
+        else:
+            conn.send((bgr.shape, time.thread_time() - t0))
+            conn.send_bytes(np.ascontiguousarray(bgr).reshape(-1))
 
 
 class CameraWorker:
@@ -92,23 +106,39 @@ class CameraWorker:
         mine, theirs = socket.socketpair()
         for sock in (mine, theirs):   # blocking even if a default timeout is set (rospy sets one)
             sock.settimeout(None)
+        self._slot_bytes = max(c.model.width * c.model.height * 3 for c in casters) if casters else 1
+        shm_fd = os.memfd_create("sar-camera-frames")
+        os.ftruncate(shm_fd, self._slot_bytes * SLOTS)
+        self._shm = mmap.mmap(shm_fd, self._slot_bytes * SLOTS)
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             [str(_REPO), *filter(None, [os.environ.get("PYTHONPATH")])]))
-        self.proc = subprocess.Popen([sys.executable, "-m", "sim.camera_worker", str(theirs.fileno())],
-                                     pass_fds=[theirs.fileno()], env=env, cwd=str(_REPO))
+        self.proc = subprocess.Popen([sys.executable, "-m", "sim.camera_worker", str(theirs.fileno()),
+                                      str(shm_fd)],
+                                     pass_fds=[theirs.fileno(), shm_fd], env=env, cwd=str(_REPO))
         theirs.close()
+        os.close(shm_fd)
         self._conn = Connection(mine.detach())
-        self._conn.send([_caster_state(c) for c in casters])
+        self._conn.send(([_caster_state(c) for c in casters], self._slot_bytes))
+        self._free = list(range(SLOTS))
+        self._slots: deque[int] = deque()   # the slot of each pending request, oldest first
         self.pending = 0
 
     def request(self, index: int, pos, rot, posed, skip, t_s: float, twist) -> None:
-        self._conn.send((index, pos, rot, posed, set(skip), t_s, twist))
+        slot = self._free.pop() if self._free else -1
+        self._conn.send((index, slot, pos, rot, posed, set(skip), t_s, twist))
+        self._slots.append(slot)
         self.pending += 1
 
     def result(self) -> tuple[np.ndarray, float]:
         """(bgr image, worker CPU s) of the oldest request not collected yet (waits for it)."""
         shape, cpu_s = self._conn.recv()
-        bgr = np.frombuffer(self._conn.recv_bytes(), np.uint8).reshape(shape)
+        slot = self._slots.popleft()
+        if slot >= 0:
+            n = shape[0] * shape[1] * shape[2]
+            bgr = np.frombuffer(self._shm, np.uint8, n, slot * self._slot_bytes).reshape(shape).copy()
+            self._free.append(slot)
+        else:
+            bgr = np.frombuffer(self._conn.recv_bytes(), np.uint8).reshape(shape)
         self.pending -= 1
         return bgr, cpu_s
 
@@ -132,7 +162,8 @@ class CameraWorker:
             self.proc.terminate()
             self.proc.wait(2.0)
         self._conn.close()
+        self._shm.close()
 
 
 if __name__ == "__main__":
-    _serve(Connection(int(sys.argv[1])))
+    _serve(Connection(int(sys.argv[1])), int(sys.argv[2]))
