@@ -50,8 +50,10 @@ class QtmPlugin(SimPlugin):
         if not self.config.bodies:
             self.config.bodies = tuple(sim.world.agents)
         self.server = QtmServer(self._poses, self.config)
-        # encoding and sending run on the server's thread: accounted apart (sim.timer: "qtm_send")
-        self.server._deliver = sim.timer.timed("qtm_send", self.server._deliver, clock=time.thread_time)
+        # frames the server's thread sends (sim.qtm.server, Threads: most go out from this thread,
+        # within "qtm"): accounted apart (sim.timer: "qtm_send")
+        self.server._deliver_queued = sim.timer.timed("qtm_send", self.server._deliver_queued,
+                                                      clock=time.thread_time)
         self.server.start()
 
     def step(self, t_s: float, dt_s: float) -> None:

@@ -17,6 +17,15 @@ Memory per client is bounded: the server stops reading a client's commands while
 REPLY_HIGH_WATER_BYTES of answers wait to be sent (TCP backpressure), and frames past
 WRITE_HIGH_WATER_BYTES are dropped for that client.
 
+Threads: the protocol runs on the server's own thread (an asyncio loop); `advance_to` runs on the
+caller's. A frame streamed over TCP to a client with nothing else waiting for it is sent from the
+caller's thread at once, with a non-blocking send on the client's socket; anything else (a
+client's first frames of GetCurrentFrame, UDP streams, a socket that does not take the whole
+frame, or frames behind such a one) goes to the server's thread in order. Each client's writes
+hold its lock, so the bytes of a frame and of an answer never interleave. Handing every frame to
+the server's thread cost a wake-up of that thread per frame (the simulator's main thread spent
+~5 % of its time waking it, py-spy).
+
 Time: the server captures a frame at every instant k / rate_hz of its clock (sim time), and
 stamps it with that instant [us]. It is driven either by `advance_to(t_s)` (the simulator calls
 it every physics step) or, when given a `clock` callable, by a thread that polls the clock.
@@ -39,6 +48,7 @@ import dataclasses
 import ipaddress
 import logging
 import math
+import os
 import random
 import socket
 import threading
@@ -164,10 +174,38 @@ class _Client:
         self.current_requests: list[tuple[str, ...]] = []
         self.frames_sent = 0
         self.frames_lost_backlog = 0
+        self.lock = threading.RLock()   # every write to the client, from either thread
+        self.queued = 0                 # deliveries handed to the server's thread, not yet run
+        self.sock: socket.socket | None = None   # the connection's socket, for sends off the loop
+        raw = writer.get_extra_info("socket")
+        if raw is not None:
+            try:
+                self.sock = socket.socket(fileno=os.dup(raw.fileno()))
+                self.sock.setblocking(False)
+            except OSError:
+                self.sock = None
 
     def send(self, data: bytes) -> None:
-        if not self.writer.is_closing():
-            self.writer.write(data)
+        """On the server's thread."""
+        with self.lock:
+            if not self.writer.is_closing():
+                self.writer.write(data)
+
+    def send_now(self, data: bytes) -> int:
+        """Off the server's thread, with the lock held and nothing waiting to be written: the bytes
+        of `data` the socket took (-1: the connection is gone)."""
+        try:
+            return self.sock.send(data)
+        except (BlockingIOError, InterruptedError):
+            return 0
+        except OSError:
+            return -1
+
+    def close_socket(self) -> None:
+        with self.lock:
+            if self.sock is not None:
+                self.sock.close()
+                self.sock = None
 
     def backlog(self) -> int:
         transport = self.writer.transport
@@ -437,12 +475,12 @@ class QtmServer:
                 for f in self._pending:
                     (released if f.release_s <= t_s + 1e-9 else keep).append(f)
                 self._pending = keep
-        if released:
-            self.frames_released += len(released)
-            if self._clients:
-                self._post(self._deliver, released)
-            else:   # nobody to send to: no wake-up of the server's thread, only the latest kept
-                self._latest = released[-1]
+            if released:   # still holding the lock: a state change (and its NoMoreData) follows
+                self.frames_released += len(released)
+                if self._clients:
+                    self._deliver_now(released)
+                else:   # nobody to send to: no wake-up of the server's thread, only the latest kept
+                    self._latest = released[-1]
         return len(released)
 
     def next_due_s(self) -> float:
@@ -506,28 +544,62 @@ class QtmServer:
             except RuntimeError:  # loop closed meanwhile
                 pass
 
-    def _deliver(self, frames: list[_Frame]) -> None:
+    def _deliver_now(self, frames: list[_Frame]) -> None:
+        """On the caller's thread: each frame to each client, sent at once where it can be (see
+        the module's docstring, Threads), else handed to the server's thread in order."""
         for frame in frames:
             self._latest = frame
-            cache: dict = {}  # this frame's components and packets, built once for every client
+            cache: dict = {}
             for c in list(self._clients):
-                if c.current_requests:
-                    for comps in c.current_requests:
-                        c.send(self._encode(frame, comps, cache))
-                    c.current_requests = []
-                stream = c.stream
-                if stream is None or not stream.wants(frame):
-                    continue
-                if stream.udp is not None:
+                with c.lock:
+                    stream = c.stream
+                    if stream is None and not c.current_requests:
+                        continue
+                    if (c.queued or c.current_requests or stream.udp is not None or c.sock is None
+                            or c.writer.is_closing() or c.backlog()):
+                        c.queued += 1
+                        self._post(self._deliver_queued, c, frame, cache)
+                        continue
+                    if not stream.wants(frame):
+                        continue
                     pkt = self._encode(frame, stream.components, cache)
-                    if self._udp is not None and len(pkt) <= UDP_MAX_DATAGRAM:
-                        self._udp.sendto(pkt, stream.udp)
-                        c.frames_sent += 1
-                elif c.backlog() > WRITE_HIGH_WATER_BYTES:
-                    c.frames_lost_backlog += 1
-                else:
-                    c.send(self._encode(frame, stream.components, cache))
+                    n = c.send_now(pkt)
+                    if n < 0:
+                        continue   # gone: the server's thread sees the connection close
                     c.frames_sent += 1
+                    if n < len(pkt):   # the rest, and whatever follows, through the transport
+                        c.queued += 1
+                        self._post(self._write_queued, c, pkt[n:])
+
+    def _write_queued(self, c: _Client, rest: bytes) -> None:
+        with c.lock:
+            c.queued -= 1
+            c.send(rest)
+
+    def _deliver_queued(self, c: _Client, frame: _Frame, cache: dict) -> None:
+        with c.lock:
+            c.queued -= 1
+            self._deliver_to(c, frame, cache)
+
+    def _deliver_to(self, c: _Client, frame: _Frame, cache: dict) -> None:
+        """On the server's thread, with c's lock held."""
+        if c.current_requests:
+            for comps in c.current_requests:
+                c.send(self._encode(frame, comps, cache))
+            c.current_requests = []
+        stream = c.stream
+        if stream is None or not stream.wants(frame):
+            return
+        if stream.udp is not None:
+            pkt = self._encode(frame, stream.components, cache)
+            if self._udp is not None and len(pkt) <= UDP_MAX_DATAGRAM:
+                self._udp.sendto(pkt, stream.udp)
+                c.frames_sent += 1
+        elif c.backlog() > WRITE_HIGH_WATER_BYTES:
+            c.frames_lost_backlog += 1
+        else:
+            c.send(self._encode(frame, stream.components, cache))
+            c.frames_sent += 1
 
     def _encode(self, frame: _Frame, components: tuple[str, ...], cache: dict | None = None) -> bytes:
         """The Data packet of `frame` with `components`; `cache` (one per frame) keeps every
@@ -598,6 +670,7 @@ class QtmServer:
             pass
         finally:
             self._clients.discard(client)
+            client.close_socket()
             self._handlers.discard(me)
             if self._master is client:
                 self._master = None
@@ -681,7 +754,8 @@ class QtmServer:
         elif self._latest is not None:
             c.send(self._encode(self._latest, comps))
         elif len(c.current_requests) < MAX_PENDING_CURRENT_FRAMES:
-            c.current_requests.append(comps)  # answered with the next frame
+            with c.lock:
+                c.current_requests.append(comps)  # answered with the next frame
         else:
             c.send(P.no_more_data())
 
@@ -705,7 +779,8 @@ class QtmServer:
             return
         spec = args[0].lower()
         if spec == "stop":
-            c.stream = None
+            with c.lock:   # no frame sent after this command
+                c.stream = None
             return
         rest = args[1:]
         udp = None
@@ -734,7 +809,8 @@ class QtmServer:
             return
         stream.components = comps
         stream.udp = udp
-        c.stream = stream
+        with c.lock:
+            c.stream = stream
         if not self._measuring:
             c.send(P.no_more_data())
 

@@ -27,8 +27,9 @@ per sim s per component: physics, camera:<topic> each camera (with the camera wo
 scene and sending the request), camera_worker:<topic> (the worker's CPU time rendering), camera_wait
 (waiting for a frame the worker had not finished when due), lidar, imu, odom, ground_truth,
 flight_controller (vehicle model, estimator, controllers, the UAV body in the world), mavlink
-(the FC's MAVLink links, with the handling of what arrives), qtm (capture on the main thread +
-the CPU time of encoding and sending on the server's thread), ros_publish (conversion and publish
+(the FC's MAVLink links, with the handling of what arrives), qtm (capture, encoding and sending
+on the main thread + the CPU time of the frames the server's thread sends: sim/qtm/server.py,
+Threads), ros_publish (conversion and publish
 of every message and /clock), ros_commands, control (drive models, persons), other (the rest of
 the loop)), ms_per_call, calls, topic_rates_hz (messages per sim s each client subscriber
 received), offboard (mocap frames, MAVLink traffic, flight state at the window's ends), load_avg

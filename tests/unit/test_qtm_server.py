@@ -360,3 +360,58 @@ def test_realistic_defaults_measured_through_the_sdk(world):
             share = hidden / (seen + hidden)
             assert 0.3 * faults.occlusion_probability < share < 2.5 * faults.occlusion_probability
     run(main())
+
+
+def test_a_client_that_stops_reading_gets_whole_frames_in_order_and_never_blocks_the_caller(world):
+    """Frames go out from the caller's thread (sim/qtm/server.py, Threads) while the socket takes
+    them; a client that stops reading fills its socket, the rest waits on the server's thread (and
+    past the high-water mark is dropped for it), and advance_to never blocks. Reading again, the
+    client gets whole packets, frame numbers increasing, and new frames flow again at once."""
+    import socket
+    import time
+
+    from sim.qtm import protocol as P
+    srv = make_server(world)
+    sock = socket.create_connection(("127.0.0.1", srv.port))
+    try:
+        sock.sendall(P.command("StreamFrames AllFrames 6D"))
+        t0 = time.monotonic()
+        while srv.streaming_count() == 0:
+            assert time.monotonic() - t0 < 10.0, "stream not registered"
+            time.sleep(0.002)
+        client = next(iter(srv._clients))
+        client.sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 4096)   # fills at once
+        n_frames = 12000
+        for i in range(1, n_frames + 1):   # nobody reads meanwhile
+            world.t = i / RATE_HZ
+            srv.advance_to(world.t)
+        time.sleep(0.3)
+        assert client.frames_lost_backlog > 0   # ~1 MB waited, the rest was dropped for it
+        reader, numbers, t0 = P.PacketReader(), [], time.monotonic()
+        sock.settimeout(0.5)
+
+        def read_for(seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                try:
+                    chunk = sock.recv(1 << 16)
+                except TimeoutError:
+                    continue
+                assert chunk, "the server closed the connection"
+                for ptype, payload in reader.feed(chunk):
+                    if ptype == P.PACKET_DATA:
+                        _, number, count = P.DATA_HEADER.unpack_from(payload)
+                        assert count == 1
+                        numbers.append(number)
+        read_for(3.0)
+        assert len(numbers) > 1000 and numbers == sorted(set(numbers))
+        assert client.queued == 0 and client.backlog() == 0
+        before = len(numbers)
+        for i in range(n_frames + 1, n_frames + 51):
+            world.t = i / RATE_HZ
+            srv.advance_to(world.t)
+        read_for(1.0)
+        assert numbers[before:] == list(range(n_frames + 1, n_frames + 51))   # frame i is number i
+    finally:
+        sock.close()
+        srv.stop()
