@@ -110,6 +110,8 @@ class LocalPositionEstimator:
         self.ev_rotation_rad: float | None = None  # FRD data → NED, while the compass leads
         self._last_rot_s = 0.0
         self._r = np.eye(3)
+        self._acc_dt = 0.0                     # IMU integrated since the last prediction: time [s]
+        self._dv = np.zeros(3)                 # ... and velocity change, gravity removed [m/s]
 
     # -- validity
     def xy_valid(self, t_s: float | None = None) -> bool:
@@ -140,9 +142,12 @@ class LocalPositionEstimator:
         return bool(self.p.ev_ctrl & EV_CTRL_YAW)
 
     # -- inputs: inertial sensors
-    def imu_sample(self, t_s: float, dt_s: float, gyro_frd, accel_frd, tilt: tuple[float, float]) -> None:
+    def imu_sample(self, t_s: float, dt_s: float, gyro_frd, accel_frd, tilt: tuple[float, float],
+                   predict: bool = True) -> None:
         """IMU sample at sim time t_s covering dt_s: gyro [rad/s] and specific force [m/s²] in body
-        FRD, and the AHRS tilt (roll, pitch) [rad]. Propagates the heading and the position."""
+        FRD, and the AHRS tilt (roll, pitch) [rad]. Propagates the heading at once; the position and
+        velocity with `predict`, over every sample since the last prediction (their velocity changes
+        summed: EKF2 predicts at 100 Hz on the IMU's delta velocities, EKF2_PREDICT_US 10 ms)."""
         self.time_s = t_s
         self.roll, self.pitch = float(tilt[0]), float(tilt[1])
         cr, sr = math.cos(self.roll), math.sin(self.roll)
@@ -154,9 +159,15 @@ class LocalPositionEstimator:
             self.heading_source = "gyro"
         self._r = euler_to_matrix(self.roll, self.pitch, self.yaw)
         acc_local = self._r @ np.asarray(accel_frd, dtype=float) + np.array([0.0, 0.0, GRAVITY_MS2])
+        self._dv += acc_local * dt_s
+        self._acc_dt += dt_s
+        if not predict:
+            return
+        dt, self._acc_dt = self._acc_dt, 0.0
+        acc, self._dv = self._dv / dt, np.zeros(3)
         q = self.p.accel_noise_ms2 ** 2
         for i, a in enumerate(self.axes):
-            a.predict(float(acc_local[i]), dt_s, q)
+            a.predict(float(acc[i]), dt, q)
         xy = self.xy_valid(t_s)
         if self._xy_was_valid and not xy:
             self._z_from_source = False

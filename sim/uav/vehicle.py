@@ -52,7 +52,9 @@ class VehicleConfig:
     mag_rate_hz: float = 50.0
     mag_noise_deg: float = 1.0           # compass heading noise (1 sigma) [deg]
     mag_bias_deg: float = 0.0            # constant compass heading error [deg]
-    control_rate_hz: float = 250.0
+    control_rate_hz: float = 200.0       # attitude and rate control, gyro (PX4's IMU_INTEG_RATE)
+    position_rate_hz: float = 100.0      # estimator prediction, position control, commander, navigator
+    land_detector_rate_hz: float = 50.0  # PX4's land detector runs at 50 Hz
     land_detect_s: float = 0.3           # each stage of the land detector holds this long [s]
     mpc_land_speed: float = 0.7          # [m/s]
     mis_takeoff_alt: float = 2.5         # [m] above the take-off point, for NAV_TAKEOFF
@@ -101,6 +103,9 @@ class SimulatedVehicle:
         self._next_mag = 0.0
         self.time_s = 0.0
         self.ctrl_dt = 1.0 / cfg.control_rate_hz
+        self._outer_every = _divisor(cfg.control_rate_hz, cfg.position_rate_hz, "position_rate_hz")
+        self._land_every = _divisor(cfg.control_rate_hz, cfg.land_detector_rate_hz, "land_detector_rate_hz")
+        self._att_target: tuple | None = None   # (collective, attitude setpoint, yaw rate ff) or idle
         self._cycles = 0                     # control cycles run; the next is at _cycles * ctrl_dt
         self.offboard_sp = Setpoint(velocity=(0.0, 0.0, 0.0))
         self.sticks = RcSticks()
@@ -271,10 +276,13 @@ class SimulatedVehicle:
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt_s: float) -> None:
-        """Advances dt_s of sim time. The controller (`_substep`: sensors, estimator, land
-        detector, commander, control) runs at control_rate_hz on the vehicle's own clock, at every
-        multiple of 1/control_rate_hz whatever dt_s is, as PX4's loops run at a fixed rate; in
-        between, the model integrates with the command of the last cycle held."""
+        """Advances dt_s of sim time. The controller (`_substep`) runs at control_rate_hz on the
+        vehicle's own clock, at every multiple of 1/control_rate_hz whatever dt_s is, as PX4's loops
+        run at fixed rates: the gyro, the heading and the attitude and rate control every cycle; the
+        estimator's prediction, the commander, the navigator and the position control (the
+        attitude setpoint the inner loops follow) at position_rate_hz; the land detector at
+        land_detector_rate_hz (PX4: IMU_INTEG_RATE 200 Hz, EKF2_PREDICT_US 10 ms, the land
+        detector's 50 Hz). In between, the model integrates with the command of the last cycle."""
         end = self.time_s + dt_s
         while True:
             cycle_s = self._cycles * self.ctrl_dt
@@ -299,10 +307,10 @@ class SimulatedVehicle:
             pos_ned = self._frozen_sample[0]
         return self.estimator.position_sample(self.time_s, pos_ned)
 
-    def _sensors(self, t: float, h: float) -> None:
+    def _sensors(self, t: float, h: float, predict: bool = True) -> None:
         cfg, sensors, est = self.cfg, self.sensors, self.estimator
         self._gyro = sensors.gyro_frd()
-        est.imu_sample(t, h, self._gyro, sensors.accel_frd(), sensors.ahrs_tilt())
+        est.imu_sample(t, h, self._gyro, sensors.accel_frd(), sensors.ahrs_tilt(), predict)
         if t >= self._next_mag - 1e-9:
             self._next_mag = t + 1.0 / cfg.mag_rate_hz
             est.mag_sample(t, sensors.compass_heading(), 1.0 / cfg.mag_rate_hz)
@@ -345,25 +353,32 @@ class SimulatedVehicle:
     def _substep(self, h: float) -> None:
         """One control cycle at the current time; its command holds for h (see `step`)."""
         t = self.time_s
-        self._sensors(t, h)
-        self._land_detector(t)
-        was_armed = self.armed
-        self.commander.update(t, self.pos_ok(), self.alt_ok(), self._landed)
-        self.navigator.update(self)
-        if self.armed and not was_armed:
-            self.pos_ctrl.reset()
-        if self.nav is not self._nav_seen:
-            self._enter_mode()
-        self.model.motors_enabled = self.motors_running()
-        if self.motors_running():
-            self._vsp_down = False
-            thrust, torque_frd = self._control(h)
+        n = self._cycles
+        outer = n % self._outer_every == 0
+        self._sensors(t, h, outer)
+        if n % self._land_every == 0:
+            self._land_detector(t)
+        if outer:
+            was_armed = self.armed
+            self.commander.update(t, self.pos_ok(), self.alt_ok(), self._landed)
+            self.navigator.update(self)
+            if self.armed and not was_armed:
+                self.pos_ctrl.reset()
+            if self.nav is not self._nav_seen:
+                self._enter_mode()
+        running = self.motors_running()
+        self.model.motors_enabled = running
+        if running:
+            if outer:
+                self._vsp_down = False
+                self._att_target = self._position_control(h * self._outer_every)
+            thrust, torque_frd = self._attitude_control(h)
             self._collective = thrust
             self.model.set_command(thrust, R_FRD_FLU @ torque_frd)
             if not self._landed:
                 self._flight_s += h
         else:
-            self._collective, self._vsp_down = 0.0, False
+            self._collective, self._vsp_down, self._att_target = 0.0, False, None
             self.pos_ctrl.reset()
             self.model.set_command(0.0, np.zeros(3))
 
@@ -426,12 +441,12 @@ class SimulatedVehicle:
             return Setpoint(position=(hold[0], hold[1], z), velocity=(0.0, 0.0, vz), yaw=self.hold_yaw), True
         return Setpoint(position=(math.nan, math.nan, z), velocity=(0.0, 0.0, vz), yaw=self.hold_yaw), False
 
-    def _control(self, h: float) -> tuple[float, np.ndarray]:
+    def _position_control(self, h: float) -> tuple | None:
+        """The outer loop, every 1/position_rate_hz (h): the mode's setpoint through the position
+        controller (or the sticks) to (collective [N], attitude setpoint, yaw rate feed-forward)
+        for the attitude control; None = motors at idle (on the ground, not asked to climb)."""
         cfg = self.cfg
-        r = self.attitude_local()
-        rates = self.body_rates_frd()
         max_thrust = cfg.airframe.max_thrust_n
-        idle = cfg.control.mpc_thr_min * max_thrust
         nav = self.nav
         yaw_rate_ff = 0.0
         if nav in (Nav.MANUAL, Nav.STABILIZED, Nav.ALTCTL):
@@ -445,14 +460,13 @@ class SimulatedVehicle:
                                                  self.estimator.velocity, h)
                 collective = -vz_thrust[2]
                 if self._landed and vsp[2] > -0.3:
-                    return idle, np.zeros(3)
+                    return None
             else:
                 collective = s.throttle * max_thrust
                 if self._landed and collective < 1.05 * self.hover_thrust_n:
-                    return idle, np.zeros(3)
+                    return None
             r_sp = euler_to_matrix(s.roll * tilt, -s.pitch * tilt, self.hold_yaw)
-            rate_sp = self.att_ctrl.rate_setpoint(r, r_sp, s.yaw * math.radians(120.0))
-            return collective, self.att_ctrl.torque(rate_sp, rates)
+            return collective, r_sp, s.yaw * math.radians(120.0)
 
         sp, xy_controlled = self._mode_setpoint(h)
         self.last_setpoint = sp              # reported in POSITION_TARGET_LOCAL_NED
@@ -465,7 +479,7 @@ class SimulatedVehicle:
             # on the ground and not asked to climb: motors at idle, no integrator wind-up
             self.pos_ctrl.reset()
             self.hold_yaw = self.euler_local()[2] if not math.isfinite(sp.yaw) else self.hold_yaw
-            return idle, np.zeros(3)
+            return None
         thrust = self.pos_ctrl.update(vsp, vel, h)
         if not xy_controlled:
             thrust[:2] = 0.0
@@ -481,10 +495,26 @@ class SimulatedVehicle:
             yaw = self.hold_yaw
         r_sp = attitude_from_thrust(thrust, yaw)
         self.last_att_sp = r_sp
-        rate_sp = self.att_ctrl.rate_setpoint(r, r_sp, yaw_rate_ff)
+        return math.hypot(*thrust), r_sp, yaw_rate_ff   # np.linalg.norm costs ~8 us
+
+    def _attitude_control(self, h: float) -> tuple[float, np.ndarray]:
+        """The inner loops, every cycle: the attitude setpoint of the outer loop to body rates
+        and torque on the current attitude and gyro; (collective [N], torque FRD)."""
+        target = self._att_target
+        if target is None:
+            return self.cfg.control.mpc_thr_min * self.cfg.airframe.max_thrust_n, np.zeros(3)
+        collective, r_sp, yaw_rate_ff = target
+        rate_sp = self.att_ctrl.rate_setpoint(self.attitude_local(), r_sp, yaw_rate_ff)
         self.last_rate_sp = rate_sp
-        collective = math.hypot(*thrust)   # np.linalg.norm costs ~8 us
-        return collective, self.att_ctrl.torque(rate_sp, rates)
+        return collective, self.att_ctrl.torque(rate_sp, self.body_rates_frd())
+
+
+def _divisor(rate_hz: float, sub_hz: float, name: str) -> int:
+    """How many control cycles one cycle at sub_hz spans (a whole number of them)."""
+    k = rate_hz / sub_hz if sub_hz > 0 else 0.0
+    if k < 1.0 - 1e-9 or abs(k - round(k)) > 1e-6:
+        raise ValueError(f"{name} {sub_hz:g} must divide control_rate_hz {rate_hz:g}")
+    return int(round(k))
 
 
 __all__ = ["SimulatedVehicle", "VehicleConfig", "Setpoint", "ACCEPTED", "TEMPORARILY_REJECTED", "SEV_WARNING"]

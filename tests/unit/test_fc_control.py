@@ -2,7 +2,7 @@
 sim time; the bounds are those documented in docs/flight_controller.md."""
 import pytest
 
-from sim.uav.control import ControlParams
+from sim.uav.control import ControlParams, Setpoint
 from sim.uav.step_response import step_response
 from sim.uav.vehicle import VehicleConfig
 
@@ -63,3 +63,35 @@ def test_frd_external_frame_flies_the_same():
     b = step_response("x", 1.0, duration_s=6.0, vision_frame="frd")
     assert abs(a["rise_time_s"] - b["rise_time_s"]) < 0.05
     assert abs(b["final_error"]) < 0.02
+
+
+def test_the_loops_run_at_px4s_rates():
+    """Attitude and rate control at 200 Hz, the estimator's prediction and the position control
+    at 100 Hz, the land detector at 50 Hz, on the vehicle's clock whatever the step length; a rate
+    that does not divide the control rate is refused."""
+    from sim.uav.step_response import VisionFeed, hovering_vehicle
+    from sim.uav.vehicle import SimulatedVehicle
+    v = hovering_vehicle()
+    counts = {"rate": 0, "position": 0, "predict": 0, "land": 0}
+
+    def counting(name, fn):
+        def wrapper(*a, **kw):
+            counts[name] += 1
+            return fn(*a, **kw)
+        return wrapper
+    v.att_ctrl.rate_setpoint = counting("rate", v.att_ctrl.rate_setpoint)
+    v.pos_ctrl.update = counting("position", v.pos_ctrl.update)
+    for axis in v.estimator.axes[:1]:
+        axis.predict = counting("predict", axis.predict)
+    v._land_detector = counting("land", v._land_detector)
+    feed = VisionFeed(v)
+    sp = Setpoint(position=(0.5, 0.0, -2.0))
+    for dt in [0.005] * 100 + [0.0035] * 100 + [0.0115] * 50:   # 0.5 + 0.35 + 0.575 s
+        feed.step(dt, sp)
+    seconds = 0.5 + 0.35 + 0.575
+    assert counts["rate"] == pytest.approx(200 * seconds, abs=1)
+    assert counts["position"] == pytest.approx(100 * seconds, abs=1)
+    assert counts["predict"] == pytest.approx(100 * seconds, abs=1)
+    assert counts["land"] == pytest.approx(50 * seconds, abs=1)
+    with pytest.raises(ValueError, match="position_rate_hz 80 must divide control_rate_hz 200"):
+        SimulatedVehicle(VehicleConfig(position_rate_hz=80.0))
