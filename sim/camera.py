@@ -178,16 +178,20 @@ class BulletScene:
 
     `room` = (size_x, size_y, wall_height) and `walls` (the bodies of the walls at x = 0,
     x = size_x, y = 0, y = size_y) let the caster replace the walls by one inside-out slab test
-    while the camera is inside the arena; `floor_body` is drawn as the plane z = 0."""
+    while the camera is inside the arena; `floor_body` is drawn as the plane z = 0. The shapes of
+    `static` bodies (which never move: the walls, the world's boxes) are posed once."""
 
     def __init__(self, client, room: tuple[float, float, float] | None = None,
-                 walls: tuple[int, int, int, int] | None = None, floor_body: int | None = None):
+                 walls: tuple[int, int, int, int] | None = None, floor_body: int | None = None,
+                 static: set[int] = frozenset()):
         self.client = client
         self.room = room if walls is not None else None
         self.walls = tuple(walls) if walls is not None else (-1, -1, -1, -1)
         self.floor_body = floor_body
+        self.static = frozenset(static)
         self._shapes = None
         self._nbodies = -1
+        self._static_poses: dict[int, tuple] = {}   # box index -> (centre, rotation) of a static body
 
     def _collect(self) -> None:
         c = self.client
@@ -214,6 +218,12 @@ class BulletScene:
                 boxes.append((body, link, half, tuple(lpos), tuple(lorn), tuple(rgba[:3])))
         self._shapes = (boxes, spheres)
         self._nbodies = n
+        self._static_poses = {}
+        for k, (body, link, _half, lpos, lorn, _rgb) in enumerate(boxes):
+            if body in self.static:
+                base = self.link_pose(body, link)
+                pos, orn = c.multiplyTransforms(base[0], base[1], lpos, lorn)
+                self._static_poses[k] = (pos, quat_to_matrix(orn))
 
     def shapes(self):
         if self._shapes is None or self.client.getNumBodies() != self._nbodies:
@@ -232,15 +242,21 @@ class BulletScene:
         c = self.client
         poses = {}
         bc, br, bh, brgb, bid = [], [], [], [], []
-        for body, link, half, lpos, lorn, rgb in boxes:
+        static = self._static_poses
+        for k, (body, link, half, lpos, lorn, rgb) in enumerate(boxes):
             if body in skip_bodies:
                 continue
-            key = (body, link)
-            if key not in poses:
-                poses[key] = self.link_pose(body, link)
-            pos, orn = c.multiplyTransforms(poses[key][0], poses[key][1], lpos, lorn)
+            fixed = static.get(k)
+            if fixed is not None:
+                pos, rot = fixed
+            else:
+                key = (body, link)
+                if key not in poses:
+                    poses[key] = self.link_pose(body, link)
+                pos, orn = c.multiplyTransforms(poses[key][0], poses[key][1], lpos, lorn)
+                rot = quat_to_matrix(orn)
             bc.append(pos)
-            br.append(quat_to_matrix(orn))
+            br.append(rot)
             bh.append(half)
             brgb.append(rgb)
             bid.append(body)

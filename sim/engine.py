@@ -297,10 +297,10 @@ class Simulator:
             ("wall_x1", (sx + t / 2, sy / 2, hgt / 2), (t, sy + 2 * t, hgt)),
             ("wall_y0", (sx / 2, -t / 2, hgt / 2), (sx, t, hgt)),
             ("wall_y1", (sx / 2, sy + t / 2, hgt / 2), (sx, t, hgt))))
-        for i, box in enumerate(w.obstacles):
-            self._static_box(f"box{i}", (box.center[0], box.center[1], box.size[2] / 2), box.size, box.yaw,
-                             BOX_RGBA)
-        self.scene = BulletScene(c, room=(sx, sy, hgt), walls=walls, floor_body=floor)
+        boxes = [self._static_box(f"box{i}", (box.center[0], box.center[1], box.size[2] / 2), box.size,
+                                  box.yaw, BOX_RGBA) for i, box in enumerate(w.obstacles)]
+        self.scene = BulletScene(c, room=(sx, sy, hgt), walls=walls, floor_body=floor,
+                                 static={floor, *walls, *boxes})
         self.rovers = {name: RoverSim(self, name, a.start) for name, a in w.agents.items()
                        if name.startswith("rover")}
         self.persons = {p.name: PersonBody(c, p) for p in w.persons}
@@ -436,10 +436,14 @@ class Simulator:
             t1 = clock()
             timer.add(f"plugin:{plugin.name}", t1 - t0)
             t0 = t1
-        for name, driver in self.drivers.items():
-            self.persons[name].cmd = driver.command(*self.persons[name].planar_pose())
-        for person in self.persons.values():
-            person.apply(dt)
+        drivers = self.drivers
+        for name, person in self.persons.items():
+            state = person.state()
+            driver = drivers.get(name)
+            if driver is not None:
+                pos, yaw = state
+                person.cmd = driver.command(pos[0], pos[1], yaw)
+            person.apply(dt, state)
         for rover in self.rovers.values():
             rover.before_step(t, dt)
         t1 = clock()

@@ -36,15 +36,20 @@ class PersonBody:
         self.max_force_n, self.max_torque_nm, self.tau_s = max_force_n, max_torque_nm, tau_s
         self.cmd = (0.0, 0.0)
 
-    def planar_pose(self) -> tuple[float, float, float]:
+    def state(self) -> tuple[tuple, float]:
+        """(position, yaw) now, read once for a step's driver and servo."""
         pos, orn = self.client.getBasePositionAndOrientation(self.body)
-        return pos[0], pos[1], self.client.getEulerFromQuaternion(orn)[2]
+        return pos, self.client.getEulerFromQuaternion(orn)[2]
 
-    def apply(self, dt_s: float) -> None:
-        """Applies this step's servo force and torque for the current `cmd` (v, w)."""
+    def planar_pose(self) -> tuple[float, float, float]:
+        pos, yaw = self.state()
+        return pos[0], pos[1], yaw
+
+    def apply(self, dt_s: float, state: tuple[tuple, float] | None = None) -> None:
+        """Applies this step's servo force and torque for the current `cmd` (v, w); `state`:
+        `state()` of this step, if read already."""
         v_cmd, w_cmd = self.cmd
-        pos, orn = self.client.getBasePositionAndOrientation(self.body)
-        yaw = self.client.getEulerFromQuaternion(orn)[2]
+        pos, yaw = state if state is not None else self.state()
         lin, ang = self.client.getBaseVelocity(self.body)
         c, s = math.cos(yaw), math.sin(yaw)
         tau = max(self.tau_s, 2 * dt_s)
