@@ -72,16 +72,23 @@ class _Axis:
                            [p10 + p11 * dt + b1 * b0 * q_acc, p11 + b1 * b1 * q_acc]])
 
     def correct(self, z: float, r: float) -> None:
-        s = self.P[0, 0] + r
-        k = self.P[:, 0] / s
-        self.x = self.x + k * (z - self.x[0])
-        self.P = self.P - np.outer(k, self.P[0, :])
+        self._correct(0, z, r)
 
     def correct_velocity(self, z: float, r: float) -> None:
-        s = self.P[1, 1] + r
-        k = self.P[:, 1] / s
-        self.x = self.x + k * (z - self.x[1])
-        self.P = self.P - np.outer(k, self.P[1, :])
+        self._correct(1, z, r)
+
+    def _correct(self, i: int, z: float, r: float) -> None:
+        """Kalman update with a measurement of state i (0 position, 1 velocity), variance r; in
+        scalars, as predict."""
+        (p00, p01), (p10, p11) = self.P
+        x0, x1 = self.x
+        if i == 0:
+            s, k0, k1, innov, h0, h1 = p00 + r, p00, p10, z - x0, p00, p01
+        else:
+            s, k0, k1, innov, h0, h1 = p11 + r, p01, p11, z - x1, p10, p11
+        k0, k1 = k0 / s, k1 / s
+        self.x = np.array([x0 + k0 * innov, x1 + k1 * innov])
+        self.P = np.array([[p00 - k0 * h0, p01 - k0 * h1], [p10 - k1 * h0, p11 - k1 * h1]])
 
     def reset(self, z: float, r: float) -> None:
         self.x = np.array([z, 0.0])
