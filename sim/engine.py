@@ -80,11 +80,11 @@ class ComponentTimer:
 
 
 class _Periodic:
-    """Fires at the first step end at or after each multiple of its period."""
+    """Fires at the first step end at or after each multiple of its period (+ its phase)."""
 
-    def __init__(self, rate_hz: float, fn: Callable[[float], None], name: str):
+    def __init__(self, rate_hz: float, fn: Callable[[float], None], name: str, phase_s: float = 0.0):
         self.period = 1.0 / rate_hz
-        self.next_s = 0.0
+        self.next_s = phase_s
         self.fn = fn
         self.name = name
 
@@ -95,6 +95,17 @@ class _Periodic:
             timer.add(self.name, timer.clock() - t0)
             while self.next_s <= t_s + 1e-9:
                 self.next_s += self.period
+
+
+def _spread(k: int) -> float:
+    """The k-th fraction of 0, 1/2, 1/4, 3/4, 1/8, ... (van der Corput): any first n of them lie
+    spread over [0, 1)."""
+    f, base = 0.0, 0.5
+    while k:
+        f += base * (k & 1)
+        k >>= 1
+        base /= 2
+    return f
 
 
 class KinematicBody:
@@ -372,7 +383,10 @@ class Simulator:
         ImageOut on `topic` (the node publishes `<topic>/image_raw` and `<topic>/camera_info`,
         frame `frame_id`) at `rate_hz` sim time, and, with publish_tf, the static transform
         parent_frame -> frame_id (parent_frame defaults to '<body>/base_link'). `photometric`
-        defaults to the simulator's camera_* parameters (sim.camera.IDEAL: exact images)."""
+        defaults to the simulator's camera_* parameters (sim.camera.IDEAL: exact images).
+        The cameras are not synchronised, as separate devices are not: the k-th camera added
+        captures at a phase of its period spread from the others' (0, 1/2, 1/4, 3/4, ... of it; the
+        camera worker then renders one frame at a time)."""
         c = self.bullet
         bid = c.body(body)
         link_index = c.link_index(bid, link) if link else -1
@@ -380,17 +394,19 @@ class Simulator:
             photometric = Photometric.from_config(self.cfg)
         cam = CameraSensor(self, topic, frame_id, bid, link_index, xyz, quat_xyzw, model, photometric,
                            self.rng(topic))
+        phase = _spread(len(self.cameras)) / rate_hz
         self.cameras.append(cam)
-        self.periodic(rate_hz, cam.sample, f"camera:{topic}")
+        self.periodic(rate_hz, cam.sample, f"camera:{topic}", phase)
         if publish_tf:
             self.static_transforms.append(StaticTransform(parent_frame or f"{body}/base_link", frame_id,
                                                           tuple(xyz), tuple(quat_xyzw)))
         return cam
 
-    def periodic(self, rate_hz: float, fn: Callable[[float], None], name: str | None = None) -> None:
-        """Calls fn(t_s) at `rate_hz` in sim time, after the step; its wall time is accounted
-        under `name` in `timer` (default: the function's name)."""
-        self._periodic.append(_Periodic(rate_hz, fn, name or getattr(fn, "__name__", "periodic")))
+    def periodic(self, rate_hz: float, fn: Callable[[float], None], name: str | None = None,
+                 phase_s: float = 0.0) -> None:
+        """Calls fn(t_s) at `rate_hz` in sim time from `phase_s` on, after the step; its wall time
+        is accounted under `name` in `timer` (default: the function's name)."""
+        self._periodic.append(_Periodic(rate_hz, fn, name or getattr(fn, "__name__", "periodic"), phase_s))
 
     def emit(self, output) -> None:
         self.sink(output)

@@ -60,10 +60,11 @@ def test_plugin_lifecycle_bodies_and_sensors():
         assert ("uav1/base_link", "uav1/camera") in {(t.parent, t.child) for t in sim.static_transforms}
     assert plugin.calls[-1] == ("close", None)
     images = [o for o in outs if isinstance(o, ImageOut) and o.topic == "/uav1/camera"]
-    # captured at every 0.1 s from the first step end on, each published camera_latency_ms (50) later:
-    # by t = 1.0 the ten of t <= 0.905, not yet the one of t = 1.0
+    # the world's second camera (after the Rover's): captured at half a period past every 0.1 s
+    # (cameras are not synchronised: sim.engine.Simulator.add_camera), each published
+    # camera_latency_ms (50) later: by t = 1.0 all ten, 0.05 to 0.95 (published at 1.0)
     assert cfg["camera_latency_ms"] == 50.0
-    assert [round(o.stamp_s, 3) for o in images] == [0.005] + [round(0.1 * k, 3) for k in range(1, 10)]
+    assert [round(o.stamp_s, 3) for o in images] == [round(0.05 + 0.1 * k, 3) for k in range(10)]
     assert images[0].bgr.shape == (120, 160, 3) and images[0].frame_id == "uav1/camera"
     # the downward camera sees the white floor in the middle of the image
     assert images[-1].bgr[60, 80].min() > 200
