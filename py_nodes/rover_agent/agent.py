@@ -12,6 +12,7 @@ the own camera sees the person), "person_lost <color>" (track: no live estimate 
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Protocol
@@ -71,6 +72,8 @@ class AgentConfig:
     unseen_in_view_s: float
     unseen_in_view_min_m: float
     unseen_in_view_max_m: float
+    closing_window_s: float
+    closing_min_mps: float
 
     @classmethod
     def from_params(cls, p: dict) -> AgentConfig:
@@ -109,6 +112,7 @@ class RoverAgent:
         self._lost_reported = False
         self._look_left = 0
         self._seen: tuple[float, float, float] | None = None  # last sighting: x, y, bearing off heading
+        self._sightings: deque = deque()   # (stamp, x, y) of the own visible estimate, closing_window_s
         self._unseen_since: float | None = None   # since when the estimate is in clear view, unseen
         self._looking = False                     # contradicted: looking past the last sighting
         self._nav_active = False
@@ -131,6 +135,7 @@ class RoverAgent:
         self._look_left = self.cfg.look_around_goals
         self._seen = self._unseen_since = None
         self._looking = False
+        self._sightings.clear()
         self._announced = {c for c, e in self.own.items() if e.visible and not e.lost}
         self.throttle.reset()
         if command == MAP_AREA:
@@ -231,13 +236,14 @@ class RoverAgent:
                 self._send(rx, ry, look, "follow_look")
                 self.detail = f"following {self.color}: look"
             return
+        v = self._closing_velocity(e, visible)
         # holding only while the person stays in the band: where it is and where it will be lead_s
         # ahead (one walking at the Rover must make it back off before it is too close)
-        ahead = (e.x + e.vx * self.cfg.lead_s, e.y + e.vy * self.cfg.lead_s)
+        ahead = (e.x + v[0] * self.cfg.lead_s, e.y + v[1] * self.cfg.lead_s)
         if visible and all(holding(self.pose, q, self.follow_cfg, self.cfg.camera_hfov_rad)
                            for q in ((e.x, e.y), ahead)):
             return
-        goal = follow_goal(self.pose, (e.x, e.y), (e.vx, e.vy), visible, self.follow_cfg, self._reach(),
+        goal = follow_goal(self.pose, (e.x, e.y), v, visible, self.follow_cfg, self._reach(),
                            self.throttle.last)
         if goal is None:
             self.detail = f"no free cell near the goal for {self.color}"
@@ -246,6 +252,34 @@ class RoverAgent:
             self.throttle.sent(goal, now)
             self._send(goal.x, goal.y, goal.yaw, f"follow_{goal.kind}")
             self.detail = f"following {self.color}: {goal.kind}"
+
+    def _closing_velocity(self, e: Estimate, visible: bool) -> tuple[float, float]:
+        """The velocity the goal is predicted with: the tracker's, or, while the person comes at
+        the Rover faster than it says, the estimate's displacement over the last closing_window_s.
+        A person turning back turns the tracker's velocity only after ~1.5 s (its filter), and the
+        Rover crept on towards it meanwhile; the displacement turns within the window."""
+        c = self.cfg
+        hist = self._sightings
+        if not visible:
+            hist.clear()
+            return e.vx, e.vy
+        if not hist or e.stamp > hist[-1][0]:
+            hist.append((e.stamp, e.x, e.y))
+        while len(hist) > 1 and hist[1][0] <= e.stamp - c.closing_window_s:
+            hist.popleft()
+        t0, x0, y0 = hist[0]
+        if e.stamp - t0 < 0.8 * c.closing_window_s:
+            return e.vx, e.vy
+        vm = ((e.x - x0) / (e.stamp - t0), (e.y - y0) / (e.stamp - t0))
+        rx, ry, _ = self.pose
+        d = math.hypot(e.x - rx, e.y - ry)
+        if d < 1e-6:
+            return e.vx, e.vy
+        ux, uy = (rx - e.x) / d, (ry - e.y) / d      # from the person towards the Rover
+        towards_m, towards_e = vm[0] * ux + vm[1] * uy, e.vx * ux + e.vy * uy
+        if towards_m > c.closing_min_mps and towards_m > towards_e:
+            return vm
+        return e.vx, e.vy
 
     def _contradicted(self, e: Estimate, visible: bool, now: float) -> bool:
         """Whether the own estimate has been in clear view of the camera for unseen_in_view_s without

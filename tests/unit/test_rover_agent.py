@@ -162,6 +162,34 @@ def test_track_looks_past_the_last_sighting_when_the_camera_contradicts_the_esti
     assert not a.detail.endswith("look")
 
 
+def test_track_backs_off_at_once_when_the_person_turns_back():
+    """The person, 1.2 m ahead, turns back and walks at the Rover at 0.4 m/s while the tracker's
+    velocity still says it walks away (its filter turns late): from the estimate's displacement
+    over closing_window_s the goal becomes a reverse goal within that window. Walking away, the
+    tracker's velocity is kept."""
+    ports = FakePorts()
+    a = RoverAgent(default_config(), ports)       # lead_s as configured (2 s)
+    a.on_pose((2.0, 3.0, 0.0))
+    a.on_costmap(room())
+    c = a.cfg
+    a.on_command(TRACK, "blue", None, 0.0)
+    t, x = 0.0, 3.2
+    while t < 1.0:                                 # walking away with the Rover: approach goals
+        t, x = t + 0.1, x + 0.03
+        a.on_own_estimates([person(x=x, t=t, vx=0.3)], t)
+        a.step(t)
+    assert ports.goals and all(g[3] == "follow_approach" for g in ports.goals)
+    assert a._closing_velocity(person(x=x, t=t, vx=0.3), True) == (0.3, 0.0)
+    turned = t
+    while t < turned + c.closing_window_s + 0.25:  # turned back; the tracker still says +0.2 m/s
+        t, x = t + 0.05, x - 0.02
+        a.on_own_estimates([person(x=x, t=t, vx=0.2)], t)
+        a.step(t)
+    vx, vy = a._closing_velocity(person(x=x, t=t, vx=0.2), True)
+    assert vx == pytest.approx(-0.4, abs=0.05) and vy == pytest.approx(0.0, abs=1e-9)
+    assert ports.goals[-1][3] == "follow_reverse" and ports.goals[-1][0] < 2.0
+
+
 def test_track_never_sends_a_goal_into_inflation(agent):
     a, ports = agent
     cm = room()
