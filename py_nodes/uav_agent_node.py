@@ -150,17 +150,19 @@ class RosIo:
         with self.lock:
             return self.dp[source].get(color)
 
-    def persons_xy(self) -> list[tuple[float, float]]:
+    def _known(self) -> list[Estimate]:
+        """Every estimate of either tracker young enough to count for safety (lock held)."""
         now = self.now()
+        return [e for src in self.dp.values() for e in src.values()
+                if now - e.stamp <= self.p.safety_person_timeout_s]
+
+    def persons_xy(self) -> list[tuple[float, float]]:
         with self.lock:
-            return [(e.x, e.y) for src in self.dp.values() for e in src.values()
-                    if now - e.stamp <= self.p.safety_person_timeout_s]
+            return [(e.x, e.y) for e in self._known()]
 
     def person_ways(self) -> list[tuple[float, float]]:
-        now = self.now()
         with self.lock:
-            heading = [(e.x, e.y, e.vx, e.vy) for src in self.dp.values() for e in src.values()
-                       if now - e.stamp <= self.p.safety_person_timeout_s and not e.lost]
+            heading = [(e.x, e.y, e.vx, e.vy) for e in self._known() if not e.lost]
             return self.ways.points(heading, self.p.way_horizon_s)
 
     def rover_position(self) -> tuple[float, float, float] | None:

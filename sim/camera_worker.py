@@ -91,9 +91,8 @@ def _serve(conn, shm_fd: int) -> None:
         bgr = caster.render(pos, rot, skip_bodies=skip, t_s=t_s, twist=twist).bgr
         if slot >= 0:
             np.ndarray(bgr.shape, np.uint8, shm, slot * slot_bytes)[...] = bgr
-            conn.send((bgr.shape, time.thread_time() - t0))
-        else:
-            conn.send((bgr.shape, time.thread_time() - t0))
+        conn.send((bgr.shape, time.thread_time() - t0))
+        if slot < 0:
             conn.send_bytes(np.ascontiguousarray(bgr).reshape(-1))
 
 

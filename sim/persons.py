@@ -41,10 +41,6 @@ class PersonBody:
         pos, orn = self.client.getBasePositionAndOrientation(self.body)
         return pos, self.client.getEulerFromQuaternion(orn)[2]
 
-    def planar_pose(self) -> tuple[float, float, float]:
-        pos, yaw = self.state()
-        return pos[0], pos[1], yaw
-
     def apply(self, dt_s: float, state: tuple[tuple, float] | None = None) -> None:
         """Applies this step's servo force and torque for the current `cmd` (v, w); `state`:
         `state()` of this step, if read already."""

@@ -372,7 +372,7 @@ class SimulatedVehicle:
             if outer:
                 self._vsp_down = False
                 self._att_target = self._position_control(h * self._outer_every)
-            thrust, torque_frd = self._attitude_control(h)
+            thrust, torque_frd = self._attitude_control()
             self._collective = thrust
             self.model.set_command(thrust, R_FRD_FLU @ torque_frd)
             if not self._landed:
@@ -497,7 +497,7 @@ class SimulatedVehicle:
         self.last_att_sp = r_sp
         return math.hypot(*thrust), r_sp, yaw_rate_ff   # np.linalg.norm costs ~8 us
 
-    def _attitude_control(self, h: float) -> tuple[float, np.ndarray]:
+    def _attitude_control(self) -> tuple[float, np.ndarray]:
         """The inner loops, every cycle: the attitude setpoint of the outer loop to body rates
         and torque on the current attitude and gyro; (collective [N], torque FRD)."""
         target = self._att_target
