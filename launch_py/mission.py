@@ -92,7 +92,10 @@ class Monitor:
         from sar_msgs.msg import MissionState
         from std_msgs.msg import Float64
 
-        rospy.init_node("sar_mission_monitor", anonymous=True, disable_signals=True, log_level=rospy.WARN)
+        from sar_common.simclock import COARSE_CLOCK
+        # the progress line's sim time needs no more than the coarse clock (sar_common/simclock.py)
+        rospy.init_node("sar_mission_monitor", argv=["sar_mission_monitor", f"/clock:={COARSE_CLOCK}"],
+                        anonymous=True, disable_signals=True, log_level=rospy.WARN)
         self.state = None
         self.rtf = None
         rospy.Subscriber("/mission/state", MissionState, self._on_state, queue_size=5)

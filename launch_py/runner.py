@@ -21,6 +21,7 @@ import rosgraph
 
 from launch_py.model import REPO, Node, ProfileError, Ready, order_nodes
 from sar_common.procs import stop_group
+from sar_common.simclock import drop_clock_subscription
 
 VENV_PYTHON = REPO / ".venv" / "bin" / "python"
 CPP_BIN = REPO / "catkin_ws" / "devel" / "lib" / "sar"
@@ -230,6 +231,7 @@ class Runner:
         import rospy
 
         rospy.init_node("sar_launch", anonymous=True, disable_signals=True, log_level=rospy.WARN)
+        drop_clock_subscription()   # readiness needs no ROS time
         self._rospy_ready = True
 
     def _first_message(self, topic_name: str) -> bool:

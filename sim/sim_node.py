@@ -8,6 +8,7 @@ Parameters: sim/config/sim.yaml. Topics and frames: docs/sim.md.
 from __future__ import annotations
 
 import json
+import math
 import sys
 import threading
 import time
@@ -26,6 +27,7 @@ from std_msgs.msg import Float64, Float64MultiArray, String  # noqa: E402
 from tf2_msgs.msg import TFMessage  # noqa: E402
 
 from sar_common.rosparams import read_node_params  # noqa: E402
+from sar_common.simclock import COARSE_CLOCK, drop_clock_subscription  # noqa: E402
 from sim import ros_convert  # noqa: E402
 from sim.engine import SCHEMA_PATH, Simulator  # noqa: E402
 from sim.outputs import CollisionOut, ImageOut, ImuOut, OdomOut, ScanOut  # noqa: E402
@@ -44,7 +46,8 @@ class RosAdapter:
         self.outbox: list = []
         self._msgs: dict[str, object] = {}   # per topic, the message object reused (ros_convert)
         self.clock_pub = FastPublisher("/clock", Clock)   # see pub()
-        self._fast: list[FastPublisher] = [self.clock_pub]
+        self.coarse_clock_pub = FastPublisher(COARSE_CLOCK, Clock)   # see run()
+        self._fast: list[FastPublisher] = [self.clock_pub, self.coarse_clock_pub]
         self.rtf_pub = rospy.Publisher("/sim/rtf", Float64, queue_size=1, latch=True)
         self.profile_pub = rospy.Publisher("/sim/profile", String, queue_size=1, latch=True)
         self.tf_static_pub = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
@@ -130,6 +133,8 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
     cfg = sim.cfg
     pacer, meter = Pacer(cfg["rate"]), RtfMeter()
     clock_period = 1.0 / cfg["clock_rate_hz"]
+    coarse_period = 1.0 / cfg["coarse_clock_rate_hz"] if cfg["coarse_clock_rate_hz"] > 0 else math.inf
+    next_coarse = 0.0
     rtf_period = 1.0 / cfg["rtf_rate_hz"]
     next_clock = 0.0
     timer = sim.timer
@@ -137,6 +142,7 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
     batch_s = cfg["publish_batch_ms"] * 1e-3
     batch_since = None   # wall time of the oldest message not sent yet
     adapter.clock_pub.publish(ros_convert.clock(0.0))
+    adapter.coarse_clock_pub.publish(ros_convert.clock(0.0))
     adapter.send()
     own_clock()
     next_rostime = 0.0
@@ -152,6 +158,9 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
             t0 = clock()
             msg = ros_convert.clock(t)
             adapter.clock_pub.publish(msg)
+            if t + 1e-9 >= next_coarse:
+                adapter.coarse_clock_pub.publish(msg)
+                next_coarse = max(next_coarse + coarse_period, t)
             if t + 1e-9 >= next_rostime:   # this node's rospy time (see own_clock), at 10 Hz sim
                 rospy.rostime._set_rostime(msg.clock)
                 next_rostime = t + 0.1
@@ -178,11 +187,7 @@ def own_clock() -> None:
     competing with the simulation for the interpreter lock). The simulator is the clock: it drops
     that subscription and sets its rospy time itself with /clock, every 0.1 s of sim time (run();
     the node uses rospy's time only in log messages)."""
-    from rospy.impl import simtime
-    sub = getattr(simtime, "_clock_sub", None)   # set by rospy.init_node only with /use_sim_time
-    if sub is not None:
-        sub.unregister()
-        simtime._clock_sub = None
+    drop_clock_subscription()
 
 
 def profile_json(sim: Simulator) -> str:

@@ -17,6 +17,12 @@ from launch_py.profiles._parts import (
     mission_nodes,
     sim_nodes,
 )
+from sar_common.simclock import CLOCK_REMAP
+
+# nodes on the simulator's coarse clock (sar_common/simclock.py): timers of a few Hz, outputs stamped
+# with their inputs' stamps or coarser than 50 ms; the others need the fine /clock (control loops at
+# 15-20 Hz, PIDs timed by arrival, the Qualisys bridge's clock mapping, latency statistics)
+COARSE_CLOCK_NODES = ("state_estimator", "explorer", "uav_costmap", "mission")
 
 
 def merge(groups: list[list]) -> list:
@@ -49,8 +55,11 @@ def build(a) -> list:
     if "rover_agent" not in rover_names:  # the Rover's explorer and agent, unless its profile has them
         agents[0] += exploration_nodes(a, after=["rover_navigator"] if "rover_navigator" in rover_names
                                        else ["simulator"])
-    nodes = merge([sim + base, *agents])
-    return nodes + mission_nodes(a, after=["simulator"])
+    nodes = merge([sim + base, *agents]) + mission_nodes(a, after=["simulator"])
+    for n in nodes:
+        if n.name in COARSE_CLOCK_NODES:
+            n.remap = {**n.remap, **CLOCK_REMAP}
+    return nodes
 
 
 def _args() -> list:

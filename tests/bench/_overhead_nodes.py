@@ -1,7 +1,10 @@
 """The processes of `./sar bench node_overhead` (tests/bench/node_overhead.py), not a benchmark.
 
-    python tests/bench/_overhead_nodes.py clock HZ        /clock (and /tf) at HZ of wall time
+    python tests/bench/_overhead_nodes.py clock HZ        /clock (and /tf) at HZ of wall time, and
+                                                          /clock_coarse at a fifth of it (the simulator's
+                                                          20 Hz beside 100 Hz)
     python tests/bench/_overhead_nodes.py idle            a rospy node that does nothing
+    python tests/bench/_overhead_nodes.py idle /clock:=/clock_coarse   ... on the coarse clock
     python tests/bench/_overhead_nodes.py tf              ... with a tf2 listener
 """
 from __future__ import annotations
@@ -11,6 +14,8 @@ import time
 
 import rospy
 
+from sar_common.simclock import COARSE_CLOCK
+
 
 def publish(hz: float) -> None:
     from geometry_msgs.msg import TransformStamped
@@ -19,12 +24,16 @@ def publish(hz: float) -> None:
 
     rospy.init_node("overhead_clock")
     clock = rospy.Publisher("/clock", Clock, queue_size=10)
+    coarse = rospy.Publisher(COARSE_CLOCK, Clock, queue_size=10)
     tf = rospy.Publisher("/tf", TFMessage, queue_size=10)
-    period, t, nxt = 1.0 / hz, 0.0, time.monotonic()
+    period, t, nxt, n = 1.0 / hz, 0.0, time.monotonic(), 0
     while not rospy.is_shutdown():
         t += 0.01   # sim time advances 10 ms per /clock, as the simulator's at 100 Hz
         stamp = rospy.Time.from_sec(t)
         clock.publish(Clock(stamp))
+        if n % 5 == 0:
+            coarse.publish(Clock(stamp))
+        n += 1
         ts = TransformStamped()
         ts.header.stamp, ts.header.frame_id, ts.child_frame_id = stamp, "odom", "base_link"
         ts.transform.rotation.w = 1.0

@@ -6,7 +6,9 @@ The mission's /clock is the simulator's 100 Hz of sim time, i.e. 100 × RTF a wa
 there carries the state estimator's and the offboard node's transforms (~77 Hz of sim time). Here
 one publisher sends both at `HZ_LIST` wall rates (one TFMessage per /clock); each node's CPU time
 is read from /proc over `WINDOW_S`. JSON: per rate, `idle_pct` and `tf_pct` (% of a core),
-`tf_listener_pct` (their difference), and `publisher_pct`.
+`tf_listener_pct` (their difference), `coarse_idle_pct` (the idle node with `/clock:=/clock_coarse`,
+which runs at a fifth of /clock's rate as the simulator's 20 Hz beside 100 Hz; sar_common/simclock.py)
+and `publisher_pct`.
 
     ./sar bench node_overhead        (or: .venv/bin/python -m tests.bench.node_overhead)
 """
@@ -19,6 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from sar_common.simclock import COARSE_CLOCK
 from tests.support.procs import REPO, RosMaster, stop_process, wait_for
 
 HZ_LIST = (100.0, 130.0, 200.0)   # real time, the mission's RTF ~1.3, twice real time
@@ -36,22 +39,26 @@ def _measure(master: RosMaster, hz: float) -> dict:
     pub = master.start_python(f"clock_{hz:g}", NODES, "clock", str(hz))
     idle = master.start_python(f"idle_{hz:g}", NODES, "idle")
     tf = master.start_python(f"tf_{hz:g}", NODES, "tf")
+    coarse = master.start_python(f"coarse_{hz:g}", NODES, "idle", f"/clock:={COARSE_CLOCK}",
+                                 "__name:=overhead_coarse")
+    procs = (pub, idle, tf, coarse)
     try:
         time.sleep(5.0)   # joined, subscribed, warm
-        for p in (pub, idle, tf):
+        for p in procs:
             if p.poll() is not None:
                 raise RuntimeError(f"a node of the benchmark ended (exit code {p.returncode}); logs in "
                                    f"{master.procs.log_dir}")
-        c0 = {p.pid: _cpu_s(p.pid) for p in (pub, idle, tf)}
+        c0 = {p.pid: _cpu_s(p.pid) for p in procs}
         t0 = time.monotonic()
         time.sleep(WINDOW_S)
         span = time.monotonic() - t0
-        pct = {p.pid: round(100.0 * (_cpu_s(p.pid) - c0[p.pid]) / span, 2) for p in (pub, idle, tf)}
+        pct = {p.pid: round(100.0 * (_cpu_s(p.pid) - c0[p.pid]) / span, 2) for p in procs}
     finally:
-        for p in (tf, idle, pub):
+        for p in reversed(procs):
             stop_process(p)
     return {"hz": hz, "idle_pct": pct[idle.pid], "tf_pct": pct[tf.pid],
-            "tf_listener_pct": round(pct[tf.pid] - pct[idle.pid], 2), "publisher_pct": pct[pub.pid]}
+            "tf_listener_pct": round(pct[tf.pid] - pct[idle.pid], 2), "coarse_idle_pct": pct[coarse.pid],
+            "publisher_pct": pct[pub.pid]}
 
 
 def run() -> dict:

@@ -7,7 +7,7 @@ import pytest
 from tests.support.procs import REPO, capture, wait_for
 
 NODE = REPO / "sim" / "sim_node.py"
-TOPICS = ["/clock", "/rover1/scan", "/rover1/camera/image_raw", "/rover1/camera/camera_info",
+TOPICS = ["/clock", "/clock_coarse", "/rover1/scan", "/rover1/camera/image_raw", "/rover1/camera/camera_info",
           "/rover1/wheel_odom", "/rover1/imu", "/sim/ground_truth/rover1", "/sim/ground_truth/person_blue",
           "/sim/rtf", "/tf_static"]
 
@@ -32,6 +32,10 @@ def test_sim_node_publishes_clock_and_sensors(ros_master):
     clocks = capture(ros_master, "/clock", "rosgraph_msgs/Clock", 20)
     times = [c.clock.to_sec() for c in clocks]
     assert len(times) == 20 and all(b > a for a, b in zip(times, times[1:], strict=False))
+    # the coarse clock (sar_common/simclock.py): the same time every 50 ms of it
+    coarse = capture(ros_master, "/clock_coarse", "rosgraph_msgs/Clock", 6)
+    coarse = np.array([c.clock.to_sec() for c in coarse])
+    assert np.all(np.abs(np.diff(coarse) - 0.05) <= 0.005 + 1e-6)
 
     scans = capture(ros_master, "/rover1/scan", "sensor_msgs/LaserScan", 12)
     assert_rate(scans, 10.0)

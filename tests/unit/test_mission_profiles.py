@@ -26,6 +26,18 @@ def test_mission_profile_has_every_part_once():
     assert nodes["state_estimator"].after == ["qualisys_data_split"]
 
 
+def test_the_slow_nodes_run_on_the_coarse_clock_and_only_they():
+    """sar_common/simclock.py: the nodes of COARSE_CLOCK_NODES get /clock:=/clock_coarse; control
+    loops (navigator, mode mux, UAV agent, offboard) and the Qualisys bridge keep the fine clock."""
+    from launch_py.profiles.mission import COARSE_CLOCK_NODES
+    nodes = nodes_of("mission")
+    coarse = {name for name, n in nodes.items() if n.remap.get("/clock") == "/clock_coarse"}
+    assert coarse == set(COARSE_CLOCK_NODES)
+    for name in ("rover_navigator", "mode_mux", "uav_agent", "uav_offboard", "qualisys_bridge",
+                 "rover_agent"):
+        assert "/clock" not in nodes[name].remap, name
+
+
 def test_mission_profile_arguments():
     nodes = nodes_of("mission", "persons:=3", "world:=corridors")
     assert nodes["mission"].resolved_params()["persons"] == 3
