@@ -12,6 +12,7 @@ from sar_msgs.msg import RcInput
 from std_msgs.msg import Float64MultiArray, String
 
 from py_nodes.navigation.modes import SCHEMA, RcSample, build_mux
+from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 
 
@@ -20,7 +21,7 @@ class ModeMuxNode:
         self.p = p
         self.mux = build_mux(p)
         self.lock = threading.Lock()
-        self.motor_pub = rospy.Publisher(p.motor_topic, Float64MultiArray, queue_size=1, tcp_nodelay=True)
+        self.motor_pub = StreamPublisher(p.motor_topic, Float64MultiArray)   # sar_common/ros_publish.py
         self.mode_pub = rospy.Publisher(p.mode_topic, String, queue_size=1, latch=True)
         self._mode_sent = None
         self._reason_logged = None

@@ -11,6 +11,7 @@ from sar_msgs.msg import MocapBody, MocapFrame
 
 from py_nodes.qualisys.client import ClientConfig, FrameSample, QtmStreamClient
 from py_nodes.qualisys.clock_sync import ClockSync, ClockSyncConfig
+from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 
 SCHEMA = __file__.rsplit("/", 1)[0] + "/config/qualisys_bridge.yaml"
@@ -42,7 +43,7 @@ def main() -> None:
     except ValueError as err:
         rospy.logfatal(f"bad parameters: {err}")
         raise SystemExit(2) from err
-    pub = rospy.Publisher(p.frame_topic, MocapFrame, queue_size=100)
+    pub = StreamPublisher(p.frame_topic, MocapFrame)   # 100 Hz: sar_common/ros_publish.py
     reported = [False]
 
     def on_frame(frame: FrameSample) -> None:

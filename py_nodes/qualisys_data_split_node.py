@@ -10,6 +10,7 @@ from sar_msgs.msg import MocapFrame, VisualOdometry
 from std_msgs.msg import Float64
 
 from py_nodes.qualisys.splitter import RawBody, RoverPose, Splitter, parse_mapping
+from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 
 SCHEMA = __file__.rsplit("/", 1)[0] + "/config/qualisys_data_split.yaml"
@@ -61,10 +62,10 @@ def main() -> None:
     pubs = {}
     for body, kind in splitter.mapping.items():
         if kind == "rover":
-            pubs[body] = rospy.Publisher(p.rover_topic.format(body=body), Odometry, queue_size=50)
+            pubs[body] = StreamPublisher(p.rover_topic.format(body=body), Odometry)
         else:
-            pubs[body] = rospy.Publisher(p.uav_topic.format(body=body), VisualOdometry, queue_size=50)
-    latency_pub = rospy.Publisher(p.latency_topic, Float64, queue_size=100) if p.latency_topic else None
+            pubs[body] = StreamPublisher(p.uav_topic.format(body=body), VisualOdometry)
+    latency_pub = StreamPublisher(p.latency_topic, Float64) if p.latency_topic else None
     pos_var, rot_var = p.position_stddev_m ** 2, p.orientation_stddev_rad ** 2
     window: list[float] = []
     last_log = [rospy.Time.now()]

@@ -25,6 +25,7 @@ from py_nodes.navigation.navigator import (
     config_from_params,
 )
 from sar_common.frames import quat_from_yaw, yaw_of_quat
+from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 
 
@@ -66,7 +67,7 @@ class NavigatorNode:
         self._last_state = None
         self._last_status_t = 0.0
         self._zero_left = 0
-        self.cmd_pub = rospy.Publisher(p.cmd_vel_topic, Twist, queue_size=1, tcp_nodelay=True)
+        self.cmd_pub = StreamPublisher(p.cmd_vel_topic, Twist)   # sar_common/ros_publish.py
         self.status_pub = rospy.Publisher(p.status_topic, NavigationStatus, queue_size=5, latch=True)
         self.planner = rospy.ServiceProxy(p.planner_service, PlanPath)
         self.clearer = rospy.ServiceProxy(p.clear_service, Empty) if p.clear_service else None

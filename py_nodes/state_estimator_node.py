@@ -14,6 +14,7 @@ from tf2_msgs.msg import TFMessage
 
 from py_nodes.estimation.fusion import SCHEMA, Estimator, EstimatorConfig, Output
 from sar_common.frames import quat_from_yaw, yaw_of_quat
+from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 
 
@@ -55,10 +56,10 @@ class StateEstimatorNode:
         self.p = p
         self.est = Estimator(EstimatorConfig.from_params(vars(p)))
         self.lock = threading.Lock()  # rospy runs each subscription in its own thread
-        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=100)
-        self.filtered_pub = rospy.Publisher(p.filtered_topic, Odometry, queue_size=20)
+        self.tf_pub = StreamPublisher("/tf", TFMessage)   # high-rate streams: sar_common/ros_publish.py
+        self.filtered_pub = StreamPublisher(p.filtered_topic, Odometry)
         mocap = p.localization_source == "mocap"
-        self.map_pub = (rospy.Publisher(p.map_topic, Odometry, queue_size=20)
+        self.map_pub = (StreamPublisher(p.map_topic, Odometry)
                         if mocap and p.map_topic else None)
         self._last_stats = rospy.Time.now()
         self._last_stamp = -math.inf   # of the last output: tf2 warns of (and drops) a repeated stamp

@@ -35,6 +35,7 @@ from py_nodes.uav_nav.safety import PersonWays
 from py_nodes.uav_nav.search import fov_from_intrinsics
 from py_nodes.uav_nav.tasks import Estimate, Nav, Pose, collect_task, deliver_task, land_task, nav_config
 from sar_common.frames import yaw_of_quat
+from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 
 SCHEMA = Path(__file__).resolve().parent / "config" / "uav_agent.yaml"
@@ -77,7 +78,7 @@ class RosIo:
         self.fov = (math.radians(p.camera_hfov_deg), math.radians(p.camera_vfov_deg))
         self.fc: FlightControllerState | None = None
         self.offboard_calls = 0
-        self.twist_pub = rospy.Publisher(p.twist_topic, TwistStamped, queue_size=5)
+        self.twist_pub = StreamPublisher(p.twist_topic, TwistStamped)   # sar_common/ros_publish.py
         self.plan_srv = rospy.ServiceProxy(p.planner_service, PlanPath)
         self.takeoff_srv = rospy.ServiceProxy(p.takeoff_service, TakeOff)
         self.land_srv = rospy.ServiceProxy(p.offboard_land_service, Land)

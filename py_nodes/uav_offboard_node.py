@@ -16,6 +16,7 @@ from nav_msgs.msg import Odometry
 from sar_msgs.msg import FlightControllerState, VisualOdometry
 from sar_msgs.srv import Land, LandResponse, SupplySignal, SupplySignalResponse, TakeOff, TakeOffResponse
 from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 
 from py_nodes.uav.conversions import local_to_map_state, mocap_to_local, rotate_vector, setpoint_to_local
 from py_nodes.uav.fcu_url import FcuUrlError, parse_fcu_url
@@ -24,6 +25,7 @@ from py_nodes.uav.mocap_health import HealthConfig, MocapHealth
 from py_nodes.uav.nofly import Bounds, MapError, NoFlyMap
 from py_nodes.uav.offboard import OffboardConfig, OffboardCore, Telemetry
 from sar_common.frames import LocalFrame, quat_from_yaw, quat_multiply, quat_rotate, yaw_of_quat
+from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 
 SCHEMA = Path(__file__).resolve().parent / "config" / "uav_offboard.yaml"
@@ -74,9 +76,9 @@ class OffboardNode:
         self.forwarded = 0
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(5.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.tf_pub = StreamPublisher("/tf", TFMessage)   # high-rate streams: sar_common/ros_publish.py
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        self.odom_pub = rospy.Publisher(p.odom_topic, Odometry, queue_size=20)
+        self.odom_pub = StreamPublisher(p.odom_topic, Odometry)
         self.state_pub = rospy.Publisher(p.state_topic, FlightControllerState, queue_size=5, latch=True)
         self.stats_pub = rospy.Publisher("~stats", String, queue_size=2)
         self.publish_static_tf()
@@ -205,7 +207,7 @@ class OffboardNode:
         t.child_frame_id = self.p.base_frame
         t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = pos
         t.transform.rotation = msg.pose.pose.orientation
-        self.tf_pub.sendTransform(t)
+        self.tf_pub.publish(TFMessage([t]))
 
     def publish_state(self, _event) -> None:
         st, now = self.link.status, rospy.get_time()

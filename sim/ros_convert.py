@@ -50,7 +50,7 @@ def scan(out: ScanOut) -> LaserScan:
 def image(out: ImageOut, reuse: tuple | None = None, pixels: bool = True) -> tuple[Image, CameraInfo]:
     """Image and CameraInfo; `reuse` = (_, a CameraInfo of the same camera) is refilled instead
     of building a new one. `pixels=False` leaves the Image's data empty (the publisher sends
-    out.bgr itself, without a copy: sim.ros_publish)."""
+    out.bgr itself, without a copy: sar_common.ros_publish)."""
     h, w = out.bgr.shape[:2]
     img = Image()
     img.header.stamp = stamp(out.stamp_s)

@@ -26,13 +26,13 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, LaserScan  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray, String  # noqa: E402
 from tf2_msgs.msg import TFMessage  # noqa: E402
 
+from sar_common.ros_publish import FastPublisher  # noqa: E402
 from sar_common.rosparams import read_node_params  # noqa: E402
 from sar_common.simclock import COARSE_CLOCK, drop_clock_subscription  # noqa: E402
 from sim import ros_convert  # noqa: E402
 from sim.engine import SCHEMA_PATH, Simulator  # noqa: E402
 from sim.outputs import CollisionOut, ImageOut, ImuOut, OdomOut, ScanOut  # noqa: E402
 from sim.pacing import Pacer, RtfMeter  # noqa: E402
-from sim.ros_publish import FastPublisher  # noqa: E402
 from sim.world import WorldError  # noqa: E402
 
 
@@ -56,7 +56,7 @@ class RosAdapter:
 
     def pub(self, topic: str, msg_type) -> FastPublisher:
         """The publisher of `topic`: every sensor message, images too, is written to the
-        subscribers' sockets at once and never waits for one (sim.ros_publish.FastPublisher: a
+        subscribers' sockets at once and never waits for one (sar_common.ros_publish.FastPublisher: a
         subscriber that stops reading loses messages, it never stalls the simulator). A queued
         rospy publisher would cost a wake-up of the connection's writer thread per message, which
         measured as much as the rest of the publication (docs/sim.md, benchmark)."""

@@ -1,4 +1,4 @@
-"""A subscriber that stops reading never stalls the simulator (sim.ros_publish.FastPublisher):
+"""A subscriber that stops reading never stalls the simulator (sar_common.ros_publish.FastPublisher):
 with one subscriber process SIGSTOPped, the node keeps its real-time factor; continued, the
 subscriber receives whole, valid messages again (the byte stream was never cut mid-message)."""
 import json

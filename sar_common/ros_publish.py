@@ -1,4 +1,5 @@
-"""Publication of the simulator's sensor messages without ever waiting for a subscriber.
+"""Publication without ever waiting for a subscriber: the simulator's sensor messages
+(`FastPublisher`) and the nodes' high-rate streams (`StreamPublisher`).
 
 rospy's `Publisher.publish` with `queue_size=None` writes each message with a blocking `sendall`
 on the simulator's thread: a subscriber that stops reading (stopped, swapped out, debugging) fills
@@ -19,12 +20,20 @@ system call that also wakes the subscriber's reader (on another core: an inter-p
 interrupt, costly in a virtual machine), so a simulator that runs faster than real time sends the
 messages of several of its steps at once (sim_node: `publish_batch_ms`), and the subscriber reads
 them with one wake-up. The byte stream is the same as with one write per message.
+
+Nodes: `StreamPublisher` is a FastPublisher that sends each message at once and may be called from
+several threads (rospy runs each subscription's callbacks on a thread of its own). A queued rospy
+publisher wakes one writer thread per subscriber for every message: /tf at 50 Hz to the mission's
+~15 TF listeners is 750 thread wake-ups a sim second in the publishing node. Measured
+(2026-12-24, a TFMessage at 100 Hz to 10 subscribers): 9.6 % of a core queued, 3.6 % here. For
+continuous streams only: a rest a full socket did not take goes out with the next message.
 """
 from __future__ import annotations
 
 import errno
 import socket
 import struct
+import threading
 import warnings
 from io import BytesIO
 
@@ -44,6 +53,10 @@ class _Writer:
         self.conn = conn
         self.rest: bytes | None = None
         self.dropped = 0
+        try:   # every write is whole messages: Nagle's algorithm would only hold the next one back
+            conn.socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        except (OSError, AttributeError):
+            pass
 
     def _send(self, parts) -> int:
         try:
@@ -194,3 +207,27 @@ class FastPublisher:
 
     def get_num_connections(self) -> int:
         return self.pub.get_num_connections()
+
+
+class StreamPublisher:
+    """`rospy.Publisher`'s `publish` for a node's continuous high-rate stream (module docstring):
+    serialised once, written to every subscriber without blocking, from any thread."""
+
+    def __init__(self, topic: str, msg_type):
+        self._fast = FastPublisher(topic, msg_type)
+        self._lock = threading.Lock()
+        self.resolved_name = self._fast.impl.resolved_name
+
+    def publish(self, msg) -> None:
+        with self._lock:
+            self._fast.publish(msg)
+            self._fast.send()
+            if self._fast.waiting:
+                self._fast.flush_pending()
+
+    def get_num_connections(self) -> int:
+        return self._fast.get_num_connections()
+
+    @property
+    def dropped(self) -> int:
+        return self._fast.dropped
