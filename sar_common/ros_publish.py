@@ -120,34 +120,31 @@ class FastPublisher:
             self._list = list(self._writers.values())
         return self._list
 
-    def _seq_next(self) -> int:
-        self._seq += 1
-        return self._seq
-
-    def publish(self, msg) -> None:
-        writers = self._connections()
-        if not writers:
-            return
+    def _serialise(self, msg) -> bytes | None:
+        """The message as it goes on the wire, None without subscribers."""
+        if not self._connections():
+            return None
         b = self._buff
         b.seek(0)
         b.truncate(0)
-        serialize_message(b, self._seq_next(), msg)
-        data = b.getvalue()
-        self._parts.append(data)
-        self._size += len(data)
+        self._seq += 1
+        serialize_message(b, self._seq, msg)
+        return b.getvalue()
+
+    def publish(self, msg) -> None:
+        data = self._serialise(msg)
+        if data is not None:
+            self._parts.append(data)
+            self._size += len(data)
 
     def publish_image(self, msg, pixels) -> None:
         """An Image whose `data` is empty, sent with `pixels` (a C-contiguous buffer, e.g. the bgr
         array) as its data: the same bytes on the wire as `publish` of the full message."""
-        writers = self._connections()
-        if not writers:
-            return
-        b = self._buff
-        b.seek(0)
-        b.truncate(0)
         msg.data = b""
-        serialize_message(b, self._seq_next(), msg)   # length, ..., step, len(data) = 0
-        head = bytearray(b.getvalue())
+        data = self._serialise(msg)   # length, ..., step, len(data) = 0
+        if data is None:
+            return
+        head = bytearray(data)
         view = memoryview(pixels).cast("B")
         n = len(view)
         _U32.pack_into(head, 0, len(head) - 4 + n)   # the message's length
