@@ -20,9 +20,10 @@ from launch_py.profiles._parts import (
 from sar_common.simclock import CLOCK_REMAP
 
 # nodes on the simulator's coarse clock (sar_common/simclock.py): timers of a few Hz, outputs stamped
-# with their inputs' stamps or coarser than 50 ms; the others need the fine /clock (control loops at
-# 15-20 Hz, PIDs timed by arrival, the Qualisys bridge's clock mapping, latency statistics)
-COARSE_CLOCK_NODES = ("state_estimator", "explorer", "uav_costmap", "mission")
+# with their inputs' stamps or coarser than 50 ms (the Rover agent times a person's movement by the
+# estimates' stamps); the others need the fine /clock (control loops at 15-20 Hz, PIDs timed by
+# arrival, the Qualisys bridge's clock mapping, latency statistics)
+COARSE_CLOCK_NODES = ("state_estimator", "explorer", "rover_agent", "uav_costmap", "mission")
 
 
 def merge(groups: list[list]) -> list:

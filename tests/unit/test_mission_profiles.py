@@ -34,7 +34,7 @@ def test_the_slow_nodes_run_on_the_coarse_clock_and_only_they():
     coarse = {name for name, n in nodes.items() if n.remap.get("/clock") == "/clock_coarse"}
     assert coarse == set(COARSE_CLOCK_NODES)
     for name in ("rover_navigator", "mode_mux", "uav_agent", "uav_offboard", "qualisys_bridge",
-                 "rover_agent"):
+                 "qualisys_data_split"):
         assert "/clock" not in nodes[name].remap, name
 
 
