@@ -213,14 +213,11 @@ class StreamPublisher:
     def __init__(self, topic: str, msg_type):
         self._fast = FastPublisher(topic, msg_type)
         self._lock = threading.Lock()
-        self.resolved_name = self._fast.impl.resolved_name
 
     def publish(self, msg) -> None:
-        with self._lock:
+        with self._lock:   # a rest a full socket did not take goes out first with the next message
             self._fast.publish(msg)
             self._fast.send()
-            if self._fast.waiting:
-                self._fast.flush_pending()
 
     def get_num_connections(self) -> int:
         return self._fast.get_num_connections()

@@ -134,7 +134,7 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
     pacer, meter = Pacer(cfg["rate"]), RtfMeter()
     clock_period = 1.0 / cfg["clock_rate_hz"]
     coarse_period = 1.0 / cfg["coarse_clock_rate_hz"] if cfg["coarse_clock_rate_hz"] > 0 else math.inf
-    next_coarse = 0.0
+    next_coarse = coarse_period   # after the one at t = 0 (below)
     rtf_period = 1.0 / cfg["rtf_rate_hz"]
     next_clock = 0.0
     timer = sim.timer
@@ -142,9 +142,15 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
     batch_s = cfg["publish_batch_ms"] * 1e-3
     batch_since = None   # wall time of the oldest message not sent yet
     adapter.clock_pub.publish(ros_convert.clock(0.0))
-    adapter.coarse_clock_pub.publish(ros_convert.clock(0.0))
+    if coarse_period < math.inf:
+        adapter.coarse_clock_pub.publish(ros_convert.clock(0.0))
     adapter.send()
-    own_clock()
+    # rospy subscribes every node to /clock under /use_sim_time, this one too: it would receive and
+    # deserialise, on a thread of its own, every /clock it publishes (a hundred and more per sim s,
+    # competing with the simulation for the interpreter lock). The simulator is the clock: it drops
+    # that subscription and sets its rospy time itself, every 0.1 s of sim time (below; the node
+    # uses rospy's time only in log messages).
+    drop_clock_subscription()
     next_rostime = 0.0
     while not rospy.is_shutdown():
         t0 = clock()
@@ -161,7 +167,7 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
             if t + 1e-9 >= next_coarse:
                 adapter.coarse_clock_pub.publish(msg)
                 next_coarse = max(next_coarse + coarse_period, t)
-            if t + 1e-9 >= next_rostime:   # this node's rospy time (see own_clock), at 10 Hz sim
+            if t + 1e-9 >= next_rostime:   # this node's rospy time (drop_clock_subscription), at 10 Hz sim
                 rospy.rostime._set_rostime(msg.clock)
                 next_rostime = t + 0.1
             while next_clock <= t + 1e-9:
@@ -179,15 +185,6 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
             adapter.rtf_pub.publish(Float64(meter.window(t)))
             adapter.profile_pub.publish(String(profile_json(sim)))
     return meter.overall(sim.time_s)
-
-
-def own_clock() -> None:
-    """With /use_sim_time, rospy subscribes every node to /clock, this one too: it would receive and
-    deserialise, on a thread of its own, every /clock it publishes (a hundred and more per sim s,
-    competing with the simulation for the interpreter lock). The simulator is the clock: it drops
-    that subscription and sets its rospy time itself with /clock, every 0.1 s of sim time (run();
-    the node uses rospy's time only in log messages)."""
-    drop_clock_subscription()
 
 
 def profile_json(sim: Simulator) -> str:

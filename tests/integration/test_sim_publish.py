@@ -1,20 +1,21 @@
 """A subscriber that stops reading never stalls the simulator (sar_common.ros_publish.FastPublisher):
 with one subscriber process SIGSTOPped, the node keeps its real-time factor; continued, the
 subscriber receives whole, valid messages again (the byte stream was never cut mid-message)."""
-import json
 import os
 import signal
 import time
 
+from tests.support.json_state import read
 from tests.support.procs import REPO, capture, wait_for
 
 NODE = REPO / "sim" / "sim_node.py"
 
 SUBSCRIBER = r'''
-import json, sys, time
+import sys
 import rospy
 from sensor_msgs.msg import Image, Imu
 from nav_msgs.msg import Odometry
+from tests.support.json_state import write_every
 out = sys.argv[1]
 state = {"images": 0, "bad_images": 0, "image_stamp": 0.0, "imu": 0, "imu_stamp": 0.0, "imu_back": 0,
          "gt": 0}
@@ -35,12 +36,7 @@ rospy.init_node("slow_subscriber")
 rospy.Subscriber("/rover1/camera/image_raw", Image, on_image, queue_size=1)
 rospy.Subscriber("/rover1/imu", Imu, on_imu, queue_size=1000)
 rospy.Subscriber("/sim/ground_truth/rover1", Odometry, on_gt, queue_size=1000)
-while not rospy.is_shutdown():
-    with open(out + ".tmp", "w") as f:
-        json.dump(state, f)
-    import os
-    os.replace(out + ".tmp", out)
-    time.sleep(0.2)
+write_every(out, lambda: state, lambda: not rospy.is_shutdown(), period_s=0.2)
 '''
 
 
@@ -59,10 +55,7 @@ def test_a_stopped_subscriber_never_stalls_the_simulator(ros_master, tmp_path):
     sub = ros_master.start_python("slow_subscriber", script, str(state_file))
 
     def state():
-        try:
-            return json.loads(state_file.read_text())
-        except (FileNotFoundError, json.JSONDecodeError):
-            return None
+        return read(state_file)
 
     wait_for(lambda: (s := state()) is not None and s["images"] > 5 and s["imu"] > 50
              or sim.poll() is not None, 60.0, "the subscriber receiving")

@@ -2,18 +2,19 @@
 threads at once reach a subscriber whole and, per thread, in order; a subscriber that stops
 reading (SIGSTOP) never blocks the publishing threads, and continued it receives whole messages
 again."""
-import json
 import os
 import signal
 import time
 
+from tests.support.json_state import read
 from tests.support.procs import wait_for
 
 PUBLISHER = r'''
-import json, sys, threading, time
+import sys, threading, time
 import rospy
 from std_msgs.msg import String
 from sar_common.ros_publish import StreamPublisher
+from tests.support.json_state import write_every
 rospy.init_node("stream_publisher")
 pub = StreamPublisher("/stream", String)
 out, sent = sys.argv[1], {"a": 0, "b": 0}
@@ -25,18 +26,15 @@ def run(name):
         time.sleep(0.0002 if sent[name] % 8 == 0 else 0)
 for name in sent:
     threading.Thread(target=run, args=(name,), daemon=True).start()
-while not rospy.is_shutdown():
-    with open(out + ".tmp", "w") as f:
-        json.dump(dict(sent, connections=pub.get_num_connections(), dropped=pub.dropped), f)
-    import os
-    os.replace(out + ".tmp", out)
-    time.sleep(0.1)
+write_every(out, lambda: dict(sent, connections=pub.get_num_connections(), dropped=pub.dropped),
+            lambda: not rospy.is_shutdown())
 '''
 
 SUBSCRIBER = r'''
-import json, sys, time
+import sys
 import rospy
 from std_msgs.msg import String
+from tests.support.json_state import write_every
 out = sys.argv[1]
 state = {"got": 0, "bad": 0, "back": 0, "last": {"a": -1, "b": -1}}
 def on(m):
@@ -50,20 +48,8 @@ def on(m):
     state["got"] += 1
 rospy.init_node(sys.argv[2])
 rospy.Subscriber("/stream", String, on, queue_size=10000)
-while not rospy.is_shutdown():
-    with open(out + ".tmp", "w") as f:
-        json.dump(state, f)
-    import os
-    os.replace(out + ".tmp", out)
-    time.sleep(0.1)
+write_every(out, lambda: state, lambda: not rospy.is_shutdown())
 '''
-
-
-def read(path):
-    try:
-        return json.loads(path.read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        return None
 
 
 def test_two_threads_one_stopped_subscriber(ros_master, tmp_path):
