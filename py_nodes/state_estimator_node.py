@@ -12,7 +12,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from tf2_msgs.msg import TFMessage
 
-from py_nodes.estimation.fusion import SCHEMA, Estimator, EstimatorConfig, Output
+from py_nodes.estimation.fusion import SCHEMA, Estimator, EstimatorConfig, Output, StampOrder
 from sar_common.frames import quat_from_yaw, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
@@ -56,6 +56,7 @@ class StateEstimatorNode:
         self.p = p
         self.est = Estimator(EstimatorConfig.from_params(vars(p)))
         self.lock = threading.Lock()  # rospy runs each subscription in its own thread
+        self.order = StampOrder(p.reorder_window_s)
         self.tf_pub = StreamPublisher("/tf", TFMessage)   # high-rate streams: sar_common/ros_publish.py
         self.filtered_pub = StreamPublisher(p.filtered_topic, Odometry)
         mocap = p.localization_source == "mocap"
@@ -74,34 +75,40 @@ class StateEstimatorNode:
 
     def on_odom(self, msg: Odometry) -> None:
         c = msg.twist.covariance
-        with self.lock:
-            self.est.add_twist(msg.header.stamp.to_sec(), msg.twist.twist.linear.x, msg.twist.twist.angular.z,
-                               c[0], c[35])
-            out = self.est.output() if self.est.output_due() else None
-        if out is not None:
-            self.publish(out)
+        stamp = msg.header.stamp.to_sec()
+        v, w = msg.twist.twist.linear.x, msg.twist.twist.angular.z
+        self.fuse("odom", stamp, (self.est.add_twist, (stamp, v, w, c[0], c[35])))
 
     def on_imu(self, msg: Imu) -> None:
         var = msg.angular_velocity_covariance[8]
         if not var > 0.0:  # 0 = unknown, -1 = not provided
             var = self.p.gyro_default_std ** 2
-        with self.lock:
-            self.est.add_gyro(msg.header.stamp.to_sec(), msg.angular_velocity.z, var)
-            out = self.est.output() if self.est.output_due() else None
-        if out is not None:
-            self.publish(out)
+        stamp = msg.header.stamp.to_sec()
+        self.fuse("imu", stamp, (self.est.add_gyro, (stamp, msg.angular_velocity.z, var)))
 
     def on_mocap(self, msg: Odometry) -> None:
         pp, q, c = msg.pose.pose.position, msg.pose.pose.orientation, msg.pose.covariance
         if not (math.isfinite(pp.x) and math.isfinite(pp.y) and math.isfinite(q.w)):
             return  # a body the cameras do not see
         cov3 = [[c[0], c[1], c[5]], [c[6], c[7], c[11]], [c[30], c[31], c[35]]]
+        stamp = msg.header.stamp.to_sec()
+        yaw = yaw_of_quat((q.x, q.y, q.z, q.w))
+        self.fuse("mocap", stamp, (self.est.add_mocap, (stamp, pp.x, pp.y, yaw, cov3)))
+
+    def fuse(self, stream: str, stamp: float, call) -> None:
+        """Queues one measurement, fuses what StampOrder releases in stamp order and publishes
+        the newest output if one is due."""
+        resets = 0
         with self.lock:
-            outcome = self.est.add_mocap(msg.header.stamp.to_sec(), pp.x, pp.y,
-                                         yaw_of_quat((q.x, q.y, q.z, q.w)), cov3)
-        if outcome == "reset":
+            self.order.push(stream, stamp, call)
+            for add, args in self.order.pop_ready():
+                resets += add(*args) == "reset"
+            out = self.est.output() if self.est.output_due() else None
+        if resets:
             rospy.logwarn("state_estimator: motion capture disagreed with the map EKF for "
                           f"{self.p.gate_reset_s} s: reset to the measured pose")
+        if out is not None:
+            self.publish(out)
 
     def publish(self, out: Output) -> None:
         p = self.p

@@ -7,6 +7,12 @@
   Measurements older than the history are rejected and counted. Pose measurements pass a
   Mahalanobis gate; if every pose is gated for longer than `gate_reset_s` the filter is taken to
   be lost and is reset to the measured pose.
+- `StampOrder`: the node's three subscriptions run in three threads; a thread that falls behind
+  delivers a burst of old measurements after the others' newer ones, and each of them would roll
+  the filters back and replay everything after it (measured: ~3 000 replays per second of sensor
+  time in a loaded process, which made it fall further behind). StampOrder holds each
+  measurement until every live stream has passed its stamp and releases them in stamp order;
+  only a measurement later than `window_s` still goes through the filters' replay.
 - `Estimator`: the odom-frame filter (wheel twist + gyro: continuous, never jumps) and, when
   motion capture is the localisation source, the map-frame filter (the same + mocap pose), and
   the transform map ← odom = map_T_base · (odom_T_base)^-1 of the two at one stamp.
@@ -14,6 +20,8 @@
 from __future__ import annotations
 
 import bisect
+import heapq
+import itertools
 import math
 from collections import Counter
 from dataclasses import dataclass, fields
@@ -128,6 +136,53 @@ class BufferedFilter:
         if cut > 0:
             self._base = self._hist[cut - 1][1:]
             del self._hist[:cut], self._stamps[:cut]
+
+
+class StampOrder:
+    """A reorder buffer for measurements of several streams (see the module's docstring).
+
+    A measurement is released when its stamp is at or before every live stream's newest stamp
+    (a stream is live if it has delivered within `window_s` of the newest stamp of all), or when
+    it is more than `window_s` older than that newest stamp: one stream that stalls or stops
+    (motion capture out of sight) holds the others back by at most `window_s`. A stamp more than
+    `jump_s` older than the newest is a clock that went back: everything held is released and the
+    buffer starts over."""
+
+    def __init__(self, window_s: float, jump_s: float = CLOCK_JUMP_S):
+        self.window_s = window_s
+        self.jump_s = jump_s
+        self._heap: list = []
+        self._seq = itertools.count()   # ties in stamp keep arrival order; items are never compared
+        self._latest: dict[str, float] = {}
+        self._ready: list = []
+
+    def push(self, stream: str, stamp: float, item) -> None:
+        newest = max(self._latest.values(), default=-math.inf)
+        if stamp < newest - self.jump_s:
+            self._ready = self.release_all()
+            self._latest.clear()
+        self._latest[stream] = max(stamp, self._latest.get(stream, -math.inf))
+        heapq.heappush(self._heap, (stamp, next(self._seq), item))
+
+    def pop_ready(self) -> list:
+        """The released items, in stamp order."""
+        out, self._ready = self._ready, []
+        if not self._heap:
+            return out
+        newest = max(self._latest.values())
+        horizon = min(t for t in self._latest.values() if t >= newest - self.window_s)
+        while self._heap and self._heap[0][0] <= horizon:
+            out.append(heapq.heappop(self._heap)[2])
+        return out
+
+    def release_all(self) -> list:
+        """Everything held, in stamp order (the end of a recording)."""
+        out, self._ready = self._ready, []
+        out.extend(heapq.heappop(self._heap)[2] for _ in range(len(self._heap)))
+        return out
+
+    def __len__(self) -> int:
+        return len(self._heap) + len(self._ready)
 
 
 def compose_map_odom(map_pose, odom_pose) -> tuple[float, float, float]:

@@ -12,6 +12,7 @@ from py_nodes.estimation.fusion import (
     Estimator,
     EstimatorConfig,
     Measurement,
+    StampOrder,
     apply_pose,
     compose_map_odom,
     default_params,
@@ -271,3 +272,64 @@ def test_a_clock_that_goes_back_starts_the_filters_over():
     est.add_gyro(0.0, 0.0, 4e-6)  # the simulator restarted: stamps from 0 again
     assert est.restarts == 1 and est.odom.t == 0.0 and not est.map.pose_initialised
     assert est.output().odom_pose == (0.0, 0.0, 0.0)
+
+
+def test_stamp_order_releases_in_stamp_order_what_every_live_stream_has_passed():
+    order = StampOrder(window_s=0.1)
+    order.push("imu", 0.00, "i0")
+    assert order.pop_ready() == ["i0"]            # the only stream so far
+    order.push("odom", 0.005, "o0")
+    order.push("imu", 0.01, "i1")
+    order.push("imu", 0.02, "i2")
+    assert order.pop_ready() == ["o0"]            # odom has reached 0.005 only
+    order.push("odom", 0.025, "o1")
+    assert order.pop_ready() == ["i1", "i2"]
+    # a stream that stalls holds the others back by window_s at most
+    for k in range(3, 13):
+        order.push("imu", k * 0.01, f"i{k}")
+    assert order.pop_ready() == ["o1"] and len(order) == 10
+    order.push("imu", 0.13, "i13")                # odom's 0.025 is now more than 0.1 s old
+    assert order.pop_ready() == [f"i{k}" for k in range(3, 14)]
+    order.push("odom", 0.135, "o2")
+    order.push("imu", 0.14, "i14")
+    assert order.pop_ready() == ["o2"]
+    assert order.release_all() == ["i14"] and len(order) == 0
+    # a clock that went back releases everything held
+    order.push("imu", 10.0, "a")
+    order.push("odom", 9.99, "b")
+    assert order.pop_ready() == ["b"]
+    order.push("odom", 1.0, "new")
+    assert order.pop_ready() == ["a", "new"] and len(order) == 0
+
+
+def test_threads_delivering_bursts_are_fused_without_replays():
+    """Each stream delivered in bursts of 0.2 s, one stream after the other (a loaded process's
+    three subscription threads): through StampOrder the filters see the stamp order and replay
+    nothing, and end where the in-order run ends."""
+    run = Run(6.0, seed=29)
+    in_order, bursty = Estimator(config("mocap")), Estimator(config("mocap"))
+    events = sorted(run.events, key=lambda e: e[2][0])
+    for _, kind, args in events:
+        {"twist": in_order.add_twist, "gyro": in_order.add_gyro, "mocap": in_order.add_mocap}[kind](*args)
+    order = StampOrder(window_s=0.5)
+    adds = {"twist": bursty.add_twist, "gyro": bursty.add_gyro, "mocap": bursty.add_mocap}
+    streams = ("mocap", "gyro", "twist")
+
+    def burst(e):   # (burst, stream, stamp); the first 0.2 s in stamp order
+        b = int(e[2][0] / 0.2)
+        return b, streams.index(e[1]) if b else 0, e[2][0]
+    bursts = sorted(events, key=burst)
+    for _, kind, args in bursts:
+        order.push(kind, args[0], (adds[kind], args))
+        for add, a in order.pop_ready():
+            add(*a)
+    for add, a in order.release_all():
+        add(*a)
+    assert np.allclose(in_order.map.ekf.s, bursty.map.ekf.s, atol=1e-9)
+    assert np.allclose(in_order.odom.ekf.s, bursty.odom.ekf.s, atol=1e-9)
+    direct = Estimator(config("mocap"))
+    for _, kind, args in bursts:
+        {"twist": direct.add_twist, "gyro": direct.add_gyro, "mocap": direct.add_mocap}[kind](*args)
+    replays = [sum(e.stats()[f].get("replayed", 0) for f in ("map", "odom")) for e in (bursty, direct)]
+    print(f"replays through StampOrder {replays[0]}, fused on arrival {replays[1]}")
+    assert replays[0] == 0 and replays[1] > 10_000
