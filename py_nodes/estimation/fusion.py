@@ -11,8 +11,9 @@
   delivers a burst of old measurements after the others' newer ones, and each of them would roll
   the filters back and replay everything after it (measured: ~3 000 replays per second of sensor
   time in a loaded process, which made it fall further behind). StampOrder holds each
-  measurement until every live stream has passed its stamp and releases them in stamp order;
-  only a measurement later than `window_s` still goes through the filters' replay.
+  measurement until every live stream has passed its stamp (delivered a later one, or its next
+  is not due before it) and releases them in stamp order; only a measurement later than
+  `window_s` still goes through the filters' replay.
 - `Estimator`: the odom-frame filter (wheel twist + gyro: continuous, never jumps) and, when
   motion capture is the localisation source, the map-frame filter (the same + mocap pose), and
   the transform map ← odom = map_T_base · (odom_T_base)^-1 of the two at one stamp.
@@ -141,12 +142,16 @@ class BufferedFilter:
 class StampOrder:
     """A reorder buffer for measurements of several streams (see the module's docstring).
 
-    A measurement is released when its stamp is at or before every live stream's newest stamp
-    (a stream is live if it has delivered within `window_s` of the newest stamp of all), or when
-    it is more than `window_s` older than that newest stamp: one stream that stalls or stops
-    (motion capture out of sight) holds the others back by at most `window_s`. A stamp more than
-    `jump_s` older than the newest is a clock that went back: everything held is released and the
-    buffer starts over."""
+    A measurement is released once every live stream has passed its stamp: the stream has
+    delivered a later one, or its next one is not due before it (newest stamp + 3/4 of the
+    stream's period, learnt from its stamps: periodic sensors are not waited for a period; a
+    stream whose period is not known yet is waited for). A stream is live if it has delivered
+    within `window_s` of the newest stamp of all, so one that stalls or stops (motion capture out
+    of sight) holds the others back by at most `window_s`; what it delivers later goes through
+    the filters' replay. A stamp more than `jump_s` older than the newest is a clock that went
+    back: everything held is released and the buffer starts over."""
+
+    DUE_FRACTION = 0.75   # of a stream's period: its next stamp is taken to come no earlier
 
     def __init__(self, window_s: float, jump_s: float = CLOCK_JUMP_S):
         self.window_s = window_s
@@ -154,6 +159,7 @@ class StampOrder:
         self._heap: list = []
         self._seq = itertools.count()   # ties in stamp keep arrival order; items are never compared
         self._latest: dict[str, float] = {}
+        self._period: dict[str, float] = {}
         self._ready: list = []
 
     def push(self, stream: str, stamp: float, item) -> None:
@@ -161,7 +167,18 @@ class StampOrder:
         if stamp < newest - self.jump_s:
             self._ready = self.release_all()
             self._latest.clear()
-        self._latest[stream] = max(stamp, self._latest.get(stream, -math.inf))
+            self._period.clear()
+        last = self._latest.get(stream)
+        if last is None or stamp > last:
+            gap = None if last is None else stamp - last
+            period = self._period.get(stream)
+            if gap is not None and gap < self.window_s:   # a dropout's gap is no period
+                # the mean of gaps up to 1.5 periods: a frame lost now and then does not count
+                if period is None or gap > 1.5 * period:
+                    self._period[stream] = gap if period is None else period
+                else:
+                    self._period[stream] = 0.9 * period + 0.1 * gap
+            self._latest[stream] = stamp
         heapq.heappush(self._heap, (stamp, next(self._seq), item))
 
     def pop_ready(self) -> list:
@@ -170,7 +187,8 @@ class StampOrder:
         if not self._heap:
             return out
         newest = max(self._latest.values())
-        horizon = min(t for t in self._latest.values() if t >= newest - self.window_s)
+        horizon = min(t + self.DUE_FRACTION * self._period.get(s, 0.0)
+                      for s, t in self._latest.items() if t >= newest - self.window_s)
         while self._heap and self._heap[0][0] <= horizon:
             out.append(heapq.heappop(self._heap)[2])
         return out

@@ -281,25 +281,30 @@ def test_stamp_order_releases_in_stamp_order_what_every_live_stream_has_passed()
     order.push("odom", 0.005, "o0")
     order.push("imu", 0.01, "i1")
     order.push("imu", 0.02, "i2")
-    assert order.pop_ready() == ["o0"]            # odom has reached 0.005 only
-    order.push("odom", 0.025, "o1")
-    assert order.pop_ready() == ["i1", "i2"]
+    assert order.pop_ready() == ["o0"]            # odom's period is not known: waited for
+    order.push("odom", 0.027, "o1")               # period 22 ms: the next not before 0.0435
+    assert order.pop_ready() == ["i1", "i2", "o1"]   # imu's next not before 0.0275
     # a stream that stalls holds the others back by window_s at most
     for k in range(3, 13):
         order.push("imu", k * 0.01, f"i{k}")
-    assert order.pop_ready() == ["o1"] and len(order) == 10
-    order.push("imu", 0.13, "i13")                # odom's 0.025 is now more than 0.1 s old
-    assert order.pop_ready() == [f"i{k}" for k in range(3, 14)]
-    order.push("odom", 0.135, "o2")
-    order.push("imu", 0.14, "i14")
+    assert order.pop_ready() == ["i3", "i4"] and len(order) == 8
+    order.push("imu", 0.13, "i13")                # odom's 0.027 is now more than 0.1 s old
+    assert order.pop_ready() == [f"i{k}" for k in range(5, 14)]
+    order.push("odom", 0.135, "o2")               # back, with the period it had
     assert order.pop_ready() == ["o2"]
-    assert order.release_all() == ["i14"] and len(order) == 0
+    order.push("imu", 0.16, "i16")                # imu's two lost samples are no period
+    assert order.pop_ready() == [] and len(order) == 1
+    order.push("odom", 0.157, "o3")
+    assert order.pop_ready() == ["o3", "i16"]
     # a clock that went back releases everything held
-    order.push("imu", 10.0, "a")
     order.push("odom", 9.99, "b")
-    assert order.pop_ready() == ["b"]
+    assert order.pop_ready() == ["b"]             # imu is not live
+    order.push("imu", 10.03, "a")
+    assert order.pop_ready() == [] and len(order) == 1   # odom's next is due at 10.012
     order.push("odom", 1.0, "new")
     assert order.pop_ready() == ["a", "new"] and len(order) == 0
+    order.push("imu", 1.005, "held")
+    assert order.pop_ready() == [] and order.release_all() == ["held"]
 
 
 def test_threads_delivering_bursts_are_fused_without_replays():
