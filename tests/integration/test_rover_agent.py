@@ -50,7 +50,7 @@ def test_follows_round_the_corner_with_goals_outside_the_inflation(run):
     assert goals and all(g["cost"] == 0 for g in goals), [g for g in goals if g["cost"] != 0]
 
 
-@pytest.mark.xfail(strict=False, reason="not always: >= 95 % in 11 of 12 runs on 2026-12-24 (94.9-100 %; "
+@pytest.mark.xfail(strict=False, reason="not always: >= 95 % in 16 of 17 runs on 2026-12-24 (94.9-100 %; "
                    "95.9-99.0 % in five of six and 35 % in one stalled run before); the misses are the "
                    "person turning back and walking at the Rover (docs/exploration.md, Limits)")
 def test_keeps_the_wanted_distance_while_visible(run):
