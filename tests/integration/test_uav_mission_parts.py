@@ -1,4 +1,4 @@
-"""The UAV's navigation in the simulator (tests/support/uav_mission.py): the default world in real time
+"""The UAV's navigation in the simulator (tests/support/uav_mission.py): the default world at twice real time
 with the flight controller behind MAVLink, realistic mocap (QTM server → Qualisys bridge →
 splitter → offboard node), the offboard node, the costmap, the grid planner and uav_agent; the
 Rover's tracker is a stand-in from ground truth (the Rover is not driven; no UAV tracker, camera
@@ -21,9 +21,9 @@ from tests.support import uav_mission as um
 WORLD = "visionen"
 TRACK_S = 30.0
 STEPS = f"take_off;search;track blue {TRACK_S:g};collect;deliver blue;land_site 3.0,1.5;take_off;land_rover"
-# real time: at rate 0 on a loaded 2-core machine the mocap chain once stalled > 0.5 s and the
-# FC's position-loss failsafe landed the UAV (docs/uav.md, Tests)
-RATE = 1.0
+# twice real time, as the mission runs; not rate 0: as fast as it goes on a loaded 2-core machine
+# the mocap chain once stalled > 0.5 s and the FC's position-loss failsafe landed the UAV (docs/uav.md)
+RATE = 2.0
 
 
 @pytest.fixture(scope="module")
