@@ -106,7 +106,9 @@ def main() -> None:
             window.clear()
             last_log[0] = now
 
-    rospy.Subscriber(p.frame_topic, MocapFrame, on_frame, queue_size=100, tcp_nodelay=True)
+    # 0.1 s of 100 Hz frames: rospy keeps the newest this many of what one read of the socket
+    # brings, so a backlog (the process starved of CPU) is dropped instead of sent on a second late
+    rospy.Subscriber(p.frame_topic, MocapFrame, on_frame, queue_size=10, tcp_nodelay=True)
     rospy.loginfo(f"qualisys_data_split: {p.frame_topic} -> "
                   + ", ".join(f"{b} ({k})" for b, k in splitter.mapping.items()))
     rospy.spin()

@@ -65,10 +65,13 @@ class StateEstimatorNode:
         self._last_stats = rospy.Time.now()
         self._last_stamp = -math.inf   # of the last output: tf2 warns of (and drops) a repeated stamp
         self._restarts = 0
-        rospy.Subscriber(p.odom_topic, Odometry, self.on_odom, queue_size=50, tcp_nodelay=True)
-        rospy.Subscriber(p.imu_topic, Imu, self.on_imu, queue_size=100, tcp_nodelay=True)
+        # ~0.1 s of each stream (50 Hz odometry, 100 Hz IMU and mocap): rospy keeps the newest this
+        # many of what one read of the socket brings, so a backlog (a process starved of CPU) is
+        # dropped at once instead of being fused a second late, and replayed
+        rospy.Subscriber(p.odom_topic, Odometry, self.on_odom, queue_size=5, tcp_nodelay=True)
+        rospy.Subscriber(p.imu_topic, Imu, self.on_imu, queue_size=10, tcp_nodelay=True)
         if mocap:
-            rospy.Subscriber(p.mocap_topic, Odometry, self.on_mocap, queue_size=100, tcp_nodelay=True)
+            rospy.Subscriber(p.mocap_topic, Odometry, self.on_mocap, queue_size=10, tcp_nodelay=True)
         rospy.loginfo(f"state_estimator: {p.odom_topic} + {p.imu_topic}"
                       + (f" + {p.mocap_topic}" if mocap else "")
                       + f"; map -> odom owned by {p.localization_source}")
