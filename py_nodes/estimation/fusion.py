@@ -172,11 +172,11 @@ class StampOrder:
         if last is None or stamp > last:
             gap = None if last is None else stamp - last
             period = self._period.get(stream)
-            if gap is not None and gap < self.window_s:   # a dropout's gap is no period
-                # the mean of gaps up to 1.5 periods: a frame lost now and then does not count
-                if period is None or gap > 1.5 * period:
-                    self._period[stream] = gap if period is None else period
-                else:
+            # the mean of gaps up to 1.5 periods: a sample lost now and then, or a dropout, is no period
+            if gap is not None and gap < self.window_s:
+                if period is None:
+                    self._period[stream] = gap
+                elif gap <= 1.5 * period:
                     self._period[stream] = 0.9 * period + 0.1 * gap
             self._latest[stream] = stamp
         heapq.heappush(self._heap, (stamp, next(self._seq), item))

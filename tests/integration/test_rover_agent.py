@@ -8,8 +8,8 @@ with ground truth:
   global costmap's value at the goal, in the costmap last published before it, is 0);
 - while the Rover's camera sees the person (after 5 s to settle) the true distance stays within
   d_w ± 0.3 m in at least 95 % of the images, also when the person turns back and walks straight
-  at the Rover. Met in 11 of 12 runs on 2026-12-24 (94.9 % in the twelfth: the person walked at
-  the Rover, which came within 0.62 m), so still marked as an expected failure (docs/exploration.md,
+  at the Rover. Met in 16 of 17 runs on 2026-12-24 (94.9 % in one: the person walked at the
+  Rover, which came within 0.62 m), so still marked as an expected failure (docs/exploration.md,
   Limits)."""
 import pytest
 

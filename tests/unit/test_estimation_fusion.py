@@ -79,6 +79,11 @@ class Run:
         return self.truth[min(len(self.truth) - 1, round(t / 0.001))][1:]
 
 
+def adders(est: Estimator) -> dict:
+    """The estimator's input for each kind of event of a Run."""
+    return {"twist": est.add_twist, "gyro": est.add_gyro, "mocap": est.add_mocap}
+
+
 def feed(est: Estimator, run: Run, mocap=lambda t: True, on_output=None):
     for _, kind, args in run.events:
         if kind == "twist":
@@ -219,7 +224,7 @@ def test_delayed_measurements_give_the_same_result_as_in_order():
     late.sort(key=lambda e: e[0])
     for est, events in ((in_order, by_stamp), (delayed, late)):
         for _, kind, args in events:
-            {"twist": est.add_twist, "gyro": est.add_gyro, "mocap": est.add_mocap}[kind](*args)
+            adders(est)[kind](*args)
     # bring both to the same time (the last mocap of the late run came after every other event)
     a, b = in_order.output(), delayed.output()
     assert a.stamp == pytest.approx(b.stamp)
@@ -315,9 +320,9 @@ def test_threads_delivering_bursts_are_fused_without_replays():
     in_order, bursty = Estimator(config("mocap")), Estimator(config("mocap"))
     events = sorted(run.events, key=lambda e: e[2][0])
     for _, kind, args in events:
-        {"twist": in_order.add_twist, "gyro": in_order.add_gyro, "mocap": in_order.add_mocap}[kind](*args)
+        adders(in_order)[kind](*args)
     order = StampOrder(window_s=0.5)
-    adds = {"twist": bursty.add_twist, "gyro": bursty.add_gyro, "mocap": bursty.add_mocap}
+    adds = adders(bursty)
     streams = ("mocap", "gyro", "twist")
 
     def burst(e):   # (burst, stream, stamp); the first 0.2 s in stamp order
@@ -334,7 +339,7 @@ def test_threads_delivering_bursts_are_fused_without_replays():
     assert np.allclose(in_order.odom.ekf.s, bursty.odom.ekf.s, atol=1e-9)
     direct = Estimator(config("mocap"))
     for _, kind, args in bursts:
-        {"twist": direct.add_twist, "gyro": direct.add_gyro, "mocap": direct.add_mocap}[kind](*args)
+        adders(direct)[kind](*args)
     replays = [sum(e.stats()[f].get("replayed", 0) for f in ("map", "odom")) for e in (bursty, direct)]
     print(f"replays through StampOrder {replays[0]}, fused on arrival {replays[1]}")
     assert replays[0] == 0 and replays[1] > 10_000
