@@ -80,7 +80,8 @@ class MissionNode:
                     self.person_msgs[dp.color] = dp
                 before = (self.c.m.state, len(self.c.m.rescued))
                 out = self.c.on_sighting(Sighting(dp.color, dp.agent, dp.position.x, dp.position.y,
-                                                  stamp - dp.seconds_since_seen, dp.visible, dp.lost),
+                                                  stamp - dp.seconds_since_seen, dp.visible, dp.lost,
+                                                  at_s=None if dp.visible else stamp),
                                          self.now())
                 self.after(out, before)
 

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 INIT, TAKE_OFF, SEARCH = "init", "take_off", "search"
@@ -45,6 +45,10 @@ TERMINAL = (COMPLETE, ABORTED)
 
 ROVER, UAV = "rover1", "uav1"
 ESTIMATE_FRESH_S = 0.5  # [s] the UAV's estimate is preferred when at most this much older than the newest
+# [s] a tracker's prediction is carried at most this far past its last measurement: a walking
+# person keeps a heading for a few seconds, and a turn makes a longer prediction worse than the
+# last sighting (0.72 m against 0.49 m over a 4-5 s gap, docs/mission.md)
+PREDICT_MAX_S = 2.0
 
 # Figure 6: event -> the states it is allowed from (abort and person_lost beyond the report)
 ALLOWED_FROM = {
@@ -81,10 +85,11 @@ class Sighting:
     agent: str
     x: float
     y: float
-    stamp_s: float
+    stamp_s: float  # time of the tracker's last measurement [s]
     visible: bool = True
     lost: bool = False
     visited: bool = False  # the Rover went there and did not find the person (until a newer estimate)
+    at_s: float | None = None  # time (x, y) is for, when a prediction past stamp_s [s]
 
 
 @dataclass
@@ -157,6 +162,9 @@ class MissionMachine:
             self.current[(s.color, s.agent)] = s
             if s.visible:
                 self.seen[(s.color, s.agent)] = s
+        elif (s.color, s.agent) in self.current:  # the track is gone: neither seen now nor predicted
+            self.current[(s.color, s.agent)] = replace(self.current[(s.color, s.agent)], visible=False,
+                                                       at_s=None)
         old = self.sightings.get(s.color)
         if s.lost and old is not None and not old.lost:
             return
@@ -166,13 +174,14 @@ class MissionMachine:
     def best_estimate(self, color: str) -> Sighting | None:
         """Where the person is now by the agents' trackers: an estimate some camera confirms at the
         moment — the UAV's when it is as fresh as the newest (its downward camera measured 0.025 m
-        mean error against the Rover's 0.08-0.11 m, docs/vision.md) — else the last sighting. Not
-        a tracker's prediction: over the 4-5 s of a supply signal a person who turned round was
-        0.72 m from the prediction, against at most 0.49 m from the last sighting (two benchmarks
-        of 10 missions)."""
+        mean error against the Rover's 0.08-0.11 m, docs/vision.md). When no camera sees the
+        person, the prediction of the tracker that measured it last, carried at most PREDICT_MAX_S
+        past that measurement (a 2 s old sighting of a person walking on at 0.24 m/s was 0.48 m off,
+        the prediction 0.02 m; over 4-5 s a person who turned round was 0.72 m from it); else the
+        last sighting."""
         seen = [x for (c, _), x in self.current.items() if c == color and x.visible]
         if not seen:
-            return self.sightings.get(color)
+            return self._bounded_prediction(color) or self.sightings.get(color)
         newest = max(seen, key=lambda x: x.stamp_s)
         # the UAV's last confirmed estimate, also when its latest image missed the person (a frame
         # or two while it climbs; the Rover's tracker meanwhile re-acquired with an estimate still
@@ -181,6 +190,21 @@ class MissionMachine:
         if uav is not None and newest.stamp_s - uav.stamp_s <= ESTIMATE_FRESH_S:
             return uav
         return newest
+
+    def _bounded_prediction(self, color: str) -> Sighting | None:
+        preds = [x for (c, _), x in self.current.items() if c == color and x.at_s is not None]
+        if not preds:
+            return None
+        p = max(preds, key=lambda x: (x.stamp_s, x.agent == UAV))
+        last = self.seen.get((color, p.agent))
+        gap = p.at_s - p.stamp_s
+        if gap <= PREDICT_MAX_S:
+            return p
+        if last is None or abs(last.stamp_s - p.stamp_s) > 0.05:
+            return None  # no confirmed estimate at the tracker's last measurement to shorten towards
+        k = PREDICT_MAX_S / gap
+        return Sighting(color, p.agent, last.x + k * (p.x - last.x), last.y + k * (p.y - last.y), p.stamp_s,
+                        visible=False, at_s=p.stamp_s + PREDICT_MAX_S)
 
     def note_found(self, color: str, agent: str, now_s: float) -> None:
         """A person seen by an agent, whatever the state (counts as found; the first finder)."""

@@ -1,6 +1,9 @@
 """Frontiers, reachability, goal cells, blacklist and the explored fraction (py_nodes/exploration)
 on hand-made grids."""
 
+import heapq
+import math
+
 import numpy as np
 import pytest
 
@@ -76,6 +79,50 @@ def test_path_distances_go_round_walls_and_do_not_cut_corners():
     # a lone diagonal gap between two walls is no passage
     gap = grid(["#.", ".#"])
     assert not np.isfinite(path_distances(gap.traversable(), (0, 0), RES)[1, 1])
+
+
+def _dijkstra_reference(trav, start, res):
+    """Cell-by-cell Dijkstra in Python with the same rules (the oracle)."""
+    h, w = trav.shape
+    dist = np.full((h, w), np.inf)
+    dist[start[1], start[0]] = 0.0
+    heap = [(0.0, start[0], start[1])]
+    while heap:
+        d, x, y = heapq.heappop(heap)
+        if d > dist[y, x]:
+            continue
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                nx, ny = x + dx, y + dy
+                if (dx, dy) == (0, 0) or not (0 <= nx < w and 0 <= ny < h) or not trav[ny, nx]:
+                    continue
+                if dx and dy and not (trav[y, nx] and trav[ny, x]):
+                    continue
+                nd = d + math.hypot(dx, dy)
+                if nd < dist[ny, nx]:
+                    dist[ny, nx] = nd
+                    heapq.heappush(heap, (nd, nx, ny))
+    return dist * res
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_path_distances_equal_a_cell_by_cell_dijkstra(seed):
+    rng = np.random.default_rng(seed)
+    h, w = rng.integers(20, 60, size=2)
+    trav = rng.random((h, w)) > 0.25
+    for _ in range(6):   # walls with gaps
+        y = rng.integers(0, h)
+        trav[y, :] = False
+        trav[y, rng.integers(0, w, size=3)] = True
+    sx, sy = int(rng.integers(0, w)), int(rng.integers(0, h))
+    trav[sy, sx] = True
+    d = path_distances(trav, (sx, sy), RES)
+    ref = _dijkstra_reference(trav, (sx, sy), RES)
+    assert np.array_equal(np.isfinite(d), np.isfinite(ref))
+    assert np.isfinite(ref).sum() > 10
+    np.testing.assert_allclose(d[np.isfinite(d)], ref[np.isfinite(ref)], atol=1e-9)
+    trav[sy, sx] = False   # a start off the traversable cells reaches nothing
+    assert not np.isfinite(path_distances(trav, (sx, sy), RES)).any()
 
 
 def test_goals_avoid_inflation_and_unreachable_cells():

@@ -1,6 +1,7 @@
 """The mission state machine (py_nodes/mission/machine.py): every transition of TR Figure 6, every
 refused one, the TR §8.1.1 additions (remembered sightings, re-acquisition) and resuming."""
 import copy
+import math
 
 import pytest
 
@@ -103,19 +104,39 @@ def test_supplies_delivered_last_to_complete():
     assert m.persons["blue"].rescue_estimate == (3.0, 2.0)
 
 
-def test_rescue_estimate_is_a_camera_s_estimate_now_else_the_last_sighting():
+def test_rescue_estimate_is_a_camera_s_estimate_now_else_a_bounded_prediction():
     """The Rover saw blue last at 94 s (3.8, 7.0) and its tracker predicts it on: no camera sees it,
-    so the rescue's estimate is the last sighting, not the prediction; a camera that sees the
-    person at the moment wins."""
+    so the rescue's estimate is the prediction while it is at most PREDICT_MAX_S past the last
+    measurement, then the prediction shortened to that horizon; a camera that sees the person at
+    the moment wins."""
     m = machine_in(mm.DELIVER_SUPPLIES, persons=1)
-    m.observe(Sighting("blue", "uav1", 3.6, 6.9, 80.0, visible=False))
+    m.observe(Sighting("blue", "uav1", 3.6, 6.9, 80.0, visible=False, at_s=82.0))
     m.observe(Sighting("blue", "rover1", 3.8, 7.0, 94.0, visible=True))
-    m.observe(Sighting("blue", "rover1", 4.28, 7.11, 94.0, visible=False))   # predicted at 96 s
     assert (m.best_estimate("blue").x, m.best_estimate("blue").y) == (3.8, 7.0)
-    m.observe(Sighting("blue", "uav1", 4.3, 7.2, 96.0, visible=True))
+    m.observe(Sighting("blue", "rover1", 4.28, 7.0, 94.0, visible=False, at_s=96.0))
+    assert (m.best_estimate("blue").x, m.best_estimate("blue").y) == (4.28, 7.0)
+    # 4 s out of view at 0.24 m/s: carried 2 s only, 0.48 m from the sighting instead of 0.96 m
+    m.observe(Sighting("blue", "rover1", 4.76, 7.0, 94.0, visible=False, at_s=98.0))
+    est = m.best_estimate("blue")
+    assert math.isclose(est.x, 3.8 + 0.24 * mm.PREDICT_MAX_S) and math.isclose(est.y, 7.0)
+    assert not est.visible and est.agent == "rover1"
+    m.observe(Sighting("blue", "uav1", 4.3, 7.2, 98.0, visible=True))
     assert m.best_estimate("blue").agent == "uav1"
-    m.handle("supplies_delivered", 96.3, "blue")
+    m.handle("supplies_delivered", 98.3, "blue")
     assert m.persons["blue"].rescue_estimate == (4.3, 7.2)
+
+
+def test_rescue_estimate_without_a_prediction_is_the_last_sighting():
+    """A tracker whose prediction cannot be anchored on a confirmed estimate, or none at all (a
+    restarted machine keeps only the sightings): the last sighting."""
+    m = machine_in(mm.DELIVER_SUPPLIES, persons=1)
+    m.observe(Sighting("blue", "rover1", 3.8, 7.0, 94.0, visible=True))
+    m.observe(Sighting("blue", "rover1", 3.8, 7.0, 94.0, visible=False, lost=True))
+    assert (m.best_estimate("blue").x, m.best_estimate("blue").y) == (3.8, 7.0)
+    restarted = mm.MissionMachine.from_dict(m.to_dict())
+    assert (restarted.best_estimate("blue").x, restarted.best_estimate("blue").y) == (3.8, 7.0)
+    m.observe(Sighting("blue", "uav1", 5.0, 7.0, 90.0, visible=False, at_s=96.0))  # never confirmed
+    assert (m.best_estimate("blue").x, m.best_estimate("blue").y) == (3.8, 7.0)
 
 
 def test_rescue_estimate_prefers_the_uav_s_camera_when_it_is_as_fresh():
