@@ -20,6 +20,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from py_nodes.exploration.conversions import grid_of, planar_of_transform, pose_stamped
 from py_nodes.exploration.explorer import SCHEMA, Explorer, ExplorerConfig
 from sar_common.rosparams import read_node_params
+from sar_common.simclock import lean_sim_time
 
 OUTCOMES = {GoalStatus.SUCCEEDED: "succeeded", GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected",
             GoalStatus.PREEMPTED: "preempted", GoalStatus.RECALLED: "preempted", GoalStatus.LOST: "lost"}
@@ -146,6 +147,7 @@ class ExplorerNode:
 
 def main() -> None:
     rospy.init_node("explorer")
+    lean_sim_time()
     ExplorerNode(read_node_params(SCHEMA))
     rospy.spin()
 

@@ -9,12 +9,14 @@ import rospy
 from sar_msgs.msg import LinkProbe
 
 from sar_common.rosparams import read_node_params
+from sar_common.simclock import lean_sim_time
 
 SCHEMA = __file__.rsplit("/", 1)[0] + "/config/link_check.yaml"
 
 
 def main() -> int:
     rospy.init_node("link_check")
+    lean_sim_time()
     p = read_node_params(SCHEMA)
     rtts: list[float] = []
     done = threading.Event()

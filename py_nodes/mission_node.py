@@ -14,6 +14,7 @@ from sar_msgs.srv import MissionCommand, MissionCommandResponse
 from py_nodes.mission.coordinator import AgentReport, Coordinator, Outcome
 from py_nodes.mission.machine import ROVER, UAV, Command, MachineConfig, MissionMachine, Sighting
 from sar_common.rosparams import read_node_params
+from sar_common.simclock import lean_sim_time
 
 SCHEMA = Path(__file__).resolve().parent / "config" / "mission.yaml"
 
@@ -190,6 +191,7 @@ class MissionNode:
 
 def main() -> None:
     rospy.init_node("mission")
+    lean_sim_time()
     MissionNode(read_node_params(SCHEMA))
     rospy.spin()
 

@@ -9,6 +9,10 @@ COARSE_CLOCK, the same clock at `coarse_clock_rate_hz` (sim/config/sim.yaml, 20 
 timers run at a few Hz and which stamps nothing finer than that gets `/clock:=COARSE_CLOCK` in the
 simulated profiles (launch_py/profiles/mission.py); its ROS time then lags the simulator's by up to
 one coarse period (50 ms). Without sim time (the real robots) nothing changes.
+
+Every Python node also calls `lean_sim_time()` after rospy.init_node: rospy wakes every thread
+sleeping in ROS time (each rospy.Timer, each Rate.sleep) on every /clock; with it they are woken
+only when the clock reaches the earliest of their deadlines.
 """
 from __future__ import annotations
 
@@ -25,3 +29,71 @@ def drop_clock_subscription() -> None:
     if sub is not None:
         sub.unregister()
         simtime._clock_sub = None
+
+
+_deadlines: list[int] | None = None   # [ns] when each thread sleeping in ROS time wakes
+
+
+def lean_sim_time() -> None:
+    """Under /use_sim_time, wakes the threads sleeping in ROS time only when the clock reaches the
+    earliest of their deadlines (or goes back), instead of at every /clock message.
+
+    rospy notifies every sleeper (each rospy.Timer's thread, each Rate.sleep) on every /clock; each
+    wakes, takes the interpreter lock, finds its time not come and sleeps again. The sleep keeps
+    rospy's rules (wait for the first /clock, ROSTimeMovedBackwardsException, ROSInterruptException
+    at shutdown, a 0.5 s wall-clock re-check). Call after rospy.init_node; without sim time it does
+    nothing."""
+    global _deadlines
+    import rospy
+    from rospy import rostime
+    from rospy.impl import simtime
+    if rostime.is_wallclock() or _deadlines is not None:
+        return
+    import genpy
+    deadlines = _deadlines = []
+    cond = rostime.get_rostime_cond()
+
+    def set_rostime(t) -> None:
+        if isinstance(t, genpy.Time):
+            t = rostime.Time(t.secs, t.nsecs)
+        prev = rostime._rostime_current
+        rostime._rostime_current = t
+        first = min(deadlines, default=None)   # one C call: consistent while sleepers come and go
+        if first is not None and (t.to_nsec() >= first or t < prev):
+            with cond:
+                cond.notify_all()
+
+    def wait_until(key: int, done) -> None:
+        """Waits on rospy's time condition until done() (re-checked at each notification and every
+        0.5 s of wall time), with `key` [ns] among the deadlines meanwhile."""
+        with cond:
+            deadlines.append(key)
+        try:
+            while not done() and not rospy.core.is_shutdown():
+                with cond:
+                    cond.wait(0.5)
+        finally:
+            with cond:
+                deadlines.remove(key)
+
+    def sleep(duration) -> None:
+        if rostime.is_wallclock():
+            return original_sleep(duration)
+        if not isinstance(duration, genpy.Duration):
+            duration = genpy.Duration.from_sec(duration)
+        zero = genpy.Time(0)
+        if rostime.get_rostime() == zero:   # no /clock yet: the first one starts the sleep
+            wait_until(0, lambda: rostime.get_rostime() != zero)
+        initial = rostime.get_rostime()
+        until = initial + duration
+        wait_until(until.to_nsec(), lambda: not initial <= rostime.get_rostime() < until)
+        now = rostime.get_rostime()
+        if now < initial:
+            raise rospy.exceptions.ROSTimeMovedBackwardsException((initial - now).to_sec())
+        if rospy.core.is_shutdown():
+            raise rospy.exceptions.ROSInterruptException("ROS shutdown request")
+
+    original_sleep = rospy.timer.sleep
+    simtime._set_rostime = set_rostime   # what the /clock subscription's callback calls
+    rospy.timer.sleep = sleep            # Rate.sleep and so rospy.Timer
+    rospy.sleep = sleep

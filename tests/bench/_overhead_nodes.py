@@ -6,6 +6,8 @@
     python tests/bench/_overhead_nodes.py idle            a rospy node that does nothing
     python tests/bench/_overhead_nodes.py idle /clock:=/clock_coarse   ... on the coarse clock
     python tests/bench/_overhead_nodes.py tf              ... with a tf2 listener
+    python tests/bench/_overhead_nodes.py timers          ... with three rospy.Timers (10, 20, 20 Hz)
+    python tests/bench/_overhead_nodes.py timers lean     ... the same with sar_common.simclock.lean_sim_time
 """
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ import time
 
 import rospy
 
-from sar_common.simclock import COARSE_CLOCK
+from sar_common.simclock import COARSE_CLOCK, lean_sim_time
 
 
 def publish(hz: float) -> None:
@@ -48,6 +50,10 @@ def main() -> int:
         publish(float(sys.argv[2]))
         return 0
     rospy.init_node(f"overhead_{kind}")
+    if "lean" in sys.argv[2:]:
+        lean_sim_time()
+    if kind == "timers":
+        timers = [rospy.Timer(rospy.Duration(1.0 / hz), lambda _: None) for hz in (10.0, 20.0, 20.0)]  # noqa: F841
     if kind == "tf":
         import tf2_ros
         buffer = tf2_ros.Buffer()

@@ -7,8 +7,9 @@ there carries the state estimator's and the offboard node's transforms (~77 Hz o
 one publisher sends both at `HZ_LIST` wall rates (one TFMessage per /clock); each node's CPU time
 is read from /proc over `WINDOW_S`. JSON: per rate, `idle_pct` and `tf_pct` (% of a core),
 `tf_listener_pct` (their difference), `coarse_idle_pct` (the idle node with `/clock:=/clock_coarse`,
-which runs at a fifth of /clock's rate as the simulator's 20 Hz beside 100 Hz; sar_common/simclock.py)
-and `publisher_pct`.
+which runs at a fifth of /clock's rate as the simulator's 20 Hz beside 100 Hz; sar_common/simclock.py),
+`timers_pct` and `timers_lean_pct` (a node with three rospy.Timers at 10, 20 and 20 Hz, without and
+with sar_common.simclock.lean_sim_time) and `publisher_pct`.
 
     ./sar bench node_overhead        (or: .venv/bin/python -m tests.bench.node_overhead)
 """
@@ -41,7 +42,9 @@ def _measure(master: RosMaster, hz: float) -> dict:
     tf = master.start_python(f"tf_{hz:g}", NODES, "tf")
     coarse = master.start_python(f"coarse_{hz:g}", NODES, "idle", f"/clock:={COARSE_CLOCK}",
                                  "__name:=overhead_coarse")
-    procs = (pub, idle, tf, coarse)
+    timers = master.start_python(f"timers_{hz:g}", NODES, "timers")
+    lean = master.start_python(f"lean_{hz:g}", NODES, "timers", "lean", "__name:=overhead_lean")
+    procs = (pub, idle, tf, coarse, timers, lean)
     try:
         time.sleep(5.0)   # joined, subscribed, warm
         for p in procs:
@@ -58,7 +61,7 @@ def _measure(master: RosMaster, hz: float) -> dict:
             stop_process(p)
     return {"hz": hz, "idle_pct": pct[idle.pid], "tf_pct": pct[tf.pid],
             "tf_listener_pct": round(pct[tf.pid] - pct[idle.pid], 2), "coarse_idle_pct": pct[coarse.pid],
-            "publisher_pct": pct[pub.pid]}
+            "timers_pct": pct[timers.pid], "timers_lean_pct": pct[lean.pid], "publisher_pct": pct[pub.pid]}
 
 
 def run() -> dict:
