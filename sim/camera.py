@@ -335,10 +335,12 @@ class RayCaster:
         return [m[a, 0] * u + (m[a, 1] * v + m[a, 2]) for a in range(3)]
 
     def render(self, cam_pos, cam_rot: np.ndarray, skip_bodies: set[int] = frozenset(),
-               t_s: float | None = None, twist=None) -> Frame:
+               t_s: float | None = None, twist=None, out: np.ndarray | None = None) -> Frame:
         """`cam_rot`: 3x3 whose columns are the optical x, y, z axes in the world. `t_s` (sim
         time) advances the exposure and white-balance walks; `twist` = (linear, angular) velocity
-        of the camera in the world [m/s, rad/s] gives the motion blur (None: still)."""
+        of the camera in the world [m/s, rad/s] gives the motion blur (None: still). `out`: a
+        (height, width, 3) uint8 array the image is written into (the camera worker's shared
+        memory), which is then the frame's bgr."""
         o = np.asarray(cam_pos, float)
         rot = np.asarray(cam_rot, float)
         depth, code, faces, ids = self._geometry(o, rot, set(skip_bodies))
@@ -361,7 +363,10 @@ class RayCaster:
             if twist is not None and ph.exposure_ms > 0:
                 bgr = self._blur(bgr, depth, rot, twist)
             if self._noisy:
-                bgr = self._noise(bgr)
+                bgr = self._noise(bgr, out)
+        if out is not None and bgr is not out:
+            out[...] = bgr
+            bgr = out
         return Frame(bgr=bgr, depth=depth, code=code, ids=np.array(ids, np.int32))
 
     # ---- photometrics ---------------------------------------------------------------------
@@ -425,13 +430,16 @@ class RayCaster:
         dx, dy = (0.0 if abs(dx) < 0.5 else dx), (0.0 if abs(dy) < 0.5 else dy)
         return cv2.filter2D(bgr, -1, line_kernel(dx, dy), borderType=cv2.BORDER_REPLICATE)
 
-    def _noise(self, bgr):
-        """bgr + sqrt(shot * bgr + read^2) * z, z ~ N(0, 1) per pixel and channel, rounded."""
+    def _noise(self, bgr, out: np.ndarray | None = None):
+        """bgr + sqrt(shot * bgr + read^2) * z, z ~ N(0, 1) per pixel and channel, rounded (into
+        `out` if given)."""
         u = np.frombuffer(self.rng.bytes(bgr.size), np.uint8).reshape(bgr.shape)
         cv2.LUT(u, self._gauss, dst=self._z)
         cv2.LUT(bgr, self._sigma, dst=self._s)
         cv2.multiply(self._s, self._z, dst=self._s)
-        return cv2.add(bgr, self._s, dtype=cv2.CV_8U)
+        if out is None:
+            return cv2.add(bgr, self._s, dtype=cv2.CV_8U)
+        return cv2.add(bgr, self._s, dst=out, dtype=cv2.CV_8U)
 
     # ---- geometry -------------------------------------------------------------------------
     def _geometry(self, o, rot, skip):

@@ -88,9 +88,9 @@ def _serve(conn, shm_fd: int) -> None:
         t0 = time.thread_time()
         caster = casters[index]
         caster.scene.arrays = posed
-        bgr = caster.render(pos, rot, skip_bodies=skip, t_s=t_s, twist=twist).bgr
-        if slot >= 0:
-            np.ndarray(bgr.shape, np.uint8, shm, slot * slot_bytes)[...] = bgr
+        m = caster.model
+        out = np.ndarray((m.height, m.width, 3), np.uint8, shm, slot * slot_bytes) if slot >= 0 else None
+        bgr = caster.render(pos, rot, skip_bodies=skip, t_s=t_s, twist=twist, out=out).bgr
         conn.send((bgr.shape, time.thread_time() - t0))
         if slot < 0:
             conn.send_bytes(np.ascontiguousarray(bgr).reshape(-1))
