@@ -20,7 +20,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from py_nodes.exploration.conversions import grid_of, planar_of_transform, pose_stamped
 from py_nodes.exploration.explorer import SCHEMA, Explorer, ExplorerConfig
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 OUTCOMES = {GoalStatus.SUCCEEDED: "succeeded", GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected",
             GoalStatus.PREEMPTED: "preempted", GoalStatus.RECALLED: "preempted", GoalStatus.LOST: "lost"}
@@ -146,8 +146,7 @@ class ExplorerNode:
 
 
 def main() -> None:
-    rospy.init_node("explorer")
-    lean_sim_time()
+    init_node("explorer")
     ExplorerNode(read_node_params(SCHEMA))
     rospy.spin()
 

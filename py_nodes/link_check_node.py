@@ -9,14 +9,13 @@ import rospy
 from sar_msgs.msg import LinkProbe
 
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = __file__.rsplit("/", 1)[0] + "/config/link_check.yaml"
 
 
 def main() -> int:
-    rospy.init_node("link_check")
-    lean_sim_time()
+    init_node("link_check")
     p = read_node_params(SCHEMA)
     rtts: list[float] = []
     done = threading.Event()

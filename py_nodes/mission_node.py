@@ -14,7 +14,7 @@ from sar_msgs.srv import MissionCommand, MissionCommandResponse
 from py_nodes.mission.coordinator import AgentReport, Coordinator, Outcome
 from py_nodes.mission.machine import ROVER, UAV, Command, MachineConfig, MissionMachine, Sighting
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = Path(__file__).resolve().parent / "config" / "mission.yaml"
 
@@ -190,8 +190,7 @@ class MissionNode:
 
 
 def main() -> None:
-    rospy.init_node("mission")
-    lean_sim_time()
+    init_node("mission")
     MissionNode(read_node_params(SCHEMA))
     rospy.spin()
 

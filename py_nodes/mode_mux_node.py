@@ -14,7 +14,7 @@ from std_msgs.msg import Float64MultiArray, String
 from py_nodes.navigation.modes import SCHEMA, RcSample, build_mux
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 
 class ModeMuxNode:
@@ -79,8 +79,7 @@ class ModeMuxNode:
 
 
 def main() -> None:
-    rospy.init_node("mode_mux")
-    lean_sim_time()
+    init_node("mode_mux")
     ModeMuxNode(read_node_params(SCHEMA))
     rospy.spin()
 

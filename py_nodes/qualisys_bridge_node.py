@@ -13,7 +13,7 @@ from py_nodes.qualisys.client import ClientConfig, FrameSample, QtmStreamClient
 from py_nodes.qualisys.clock_sync import ClockSync, ClockSyncConfig
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = __file__.rsplit("/", 1)[0] + "/config/qualisys_bridge.yaml"
 _LOG = {logging.DEBUG: rospy.logdebug, logging.INFO: rospy.loginfo, logging.WARNING: rospy.logwarn,
@@ -32,8 +32,7 @@ def to_msg(frame: FrameSample, stamp: rospy.Time, frame_id: str) -> MocapFrame:
 
 
 def main() -> None:
-    rospy.init_node("qualisys_bridge")
-    lean_sim_time()
+    init_node("qualisys_bridge")
     p = read_node_params(SCHEMA)
     try:
         if p.stream_rate_hz > 0 and p.sync_reset_jump_s <= 2.0 / p.stream_rate_hz:

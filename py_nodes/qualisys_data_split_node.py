@@ -12,7 +12,7 @@ from std_msgs.msg import Float64
 from py_nodes.qualisys.splitter import RawBody, RoverPose, Splitter, parse_mapping
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = __file__.rsplit("/", 1)[0] + "/config/qualisys_data_split.yaml"
 NAN = float("nan")
@@ -53,8 +53,7 @@ def uav_visual_odometry(pose, stamp, frame_id: str) -> VisualOdometry:
 
 
 def main() -> None:
-    rospy.init_node("qualisys_data_split")
-    lean_sim_time()
+    init_node("qualisys_data_split")
     p = read_node_params(SCHEMA)
     try:
         splitter = Splitter(parse_mapping(p.mapping), p.negate_quaternion_vector)

@@ -20,7 +20,7 @@ from py_nodes.explorer_node import planar_pose
 from py_nodes.rover_agent.agent import SCHEMA, AgentConfig, Estimate, RoverAgent
 from sar_common.frames import quat_from_yaw
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 
 def estimates(msg: DistressedPersonArray, default_agent: str) -> list[Estimate]:
@@ -160,8 +160,7 @@ class RoverAgentNode:
 
 
 def main() -> None:
-    rospy.init_node("rover_agent")
-    lean_sim_time()
+    init_node("rover_agent")
     RoverAgentNode(read_node_params(SCHEMA))
     rospy.spin()
 

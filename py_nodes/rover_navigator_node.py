@@ -27,7 +27,7 @@ from py_nodes.navigation.navigator import (
 from sar_common.frames import quat_from_yaw, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 
 def grid_of(msg: OccupancyGrid) -> CostGrid:
@@ -270,8 +270,7 @@ class NavigatorNode:
 
 
 def main() -> None:
-    rospy.init_node("rover_navigator")
-    lean_sim_time()
+    init_node("rover_navigator")
     NavigatorNode(read_node_params(SCHEMA))
     rospy.spin()
 

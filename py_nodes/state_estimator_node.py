@@ -16,7 +16,7 @@ from py_nodes.estimation.fusion import SCHEMA, Estimator, EstimatorConfig, Outpu
 from sar_common.frames import quat_from_yaw, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 
 def transform(parent: str, child: str, stamp, pose) -> TransformStamped:
@@ -143,8 +143,7 @@ class StateEstimatorNode:
 
 
 def main() -> None:
-    rospy.init_node("state_estimator")
-    lean_sim_time()
+    init_node("state_estimator")
     StateEstimatorNode(read_node_params(SCHEMA))
     rospy.spin()
 

@@ -8,7 +8,7 @@ from geometry_msgs.msg import TransformStamped
 from tf2_msgs.msg import TFMessage
 
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = __file__.rsplit("/", 1)[0] + "/config/static_tf.yaml"
 
@@ -38,8 +38,7 @@ def transforms(frames: list) -> list[TransformStamped]:
 
 
 def main() -> None:
-    rospy.init_node("static_tf")
-    lean_sim_time()
+    init_node("static_tf")
     p = read_node_params(SCHEMA)
     pub = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
     pub.publish(TFMessage(transforms(p.frames)))

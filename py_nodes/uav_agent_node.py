@@ -37,7 +37,7 @@ from py_nodes.uav_nav.tasks import Estimate, Nav, Pose, collect_task, deliver_ta
 from sar_common.frames import yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = Path(__file__).resolve().parent / "config" / "uav_agent.yaml"
 ROVER_SITE_RADIUS_M = 0.3   # a /uav1/land site this close to the Rover's mocap position means its deck
@@ -333,8 +333,7 @@ class UavAgentNode:
 
 
 def main() -> None:
-    rospy.init_node("uav_agent")
-    lean_sim_time()
+    init_node("uav_agent")
     UavAgentNode(read_node_params(SCHEMA))
     rospy.spin()
 

@@ -9,7 +9,7 @@ from nav_msgs.msg import OccupancyGrid
 
 from py_nodes.uav_nav.grid import build_costmap, load_no_fly
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = Path(__file__).resolve().parent / "config" / "uav_costmap.yaml"
 
@@ -27,8 +27,7 @@ def to_msg(grid, frame_id: str) -> OccupancyGrid:
 
 
 def main() -> None:
-    rospy.init_node("uav_costmap")
-    lean_sim_time()
+    init_node("uav_costmap")
     p = read_node_params(SCHEMA)
     no_fly, forbidden = load_no_fly(p.no_fly_map)
     grid = build_costmap(no_fly, forbidden, p.wall_padding_m, p.inscribed_radius_m, p.inflation_radius_m,

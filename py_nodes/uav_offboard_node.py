@@ -27,7 +27,7 @@ from py_nodes.uav.offboard import OffboardConfig, OffboardCore, Telemetry
 from sar_common.frames import LocalFrame, quat_from_yaw, quat_multiply, quat_rotate, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
-from sar_common.simclock import lean_sim_time
+from sar_common.simclock import init_node
 
 SCHEMA = Path(__file__).resolve().parent / "config" / "uav_offboard.yaml"
 
@@ -297,8 +297,7 @@ class OffboardNode:
 
 
 def main() -> None:
-    rospy.init_node("uav_offboard")
-    lean_sim_time()
+    init_node("uav_offboard")
     params = read_node_params(SCHEMA)
     while not rospy.is_shutdown() and rospy.get_time() == 0.0:    # sim time: wait for the first /clock
         rospy.sleep(0.01)

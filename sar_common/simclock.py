@@ -10,9 +10,9 @@ timers run at a few Hz and which stamps nothing finer than that gets `/clock:=CO
 simulated profiles (launch_py/profiles/mission.py); its ROS time then lags the simulator's by up to
 one coarse period (50 ms). Without sim time (the real robots) nothing changes.
 
-Every Python node also calls `lean_sim_time()` after rospy.init_node: rospy wakes every thread
-sleeping in ROS time (each rospy.Timer, each Rate.sleep) on every /clock; with it they are woken
-only when the clock reaches the earliest of their deadlines.
+Every Python node starts with `init_node` (rospy.init_node, then `lean_sim_time()`): rospy wakes
+every thread sleeping in ROS time (each rospy.Timer, each Rate.sleep) on every /clock; with it
+they are woken only when the clock reaches the earliest of their deadlines.
 """
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ def drop_clock_subscription() -> None:
         simtime._clock_sub = None
 
 
-_deadlines: list[int] | None = None   # [ns] when each thread sleeping in ROS time wakes
+_lean = False   # lean_sim_time installed in this process
 
 
 def lean_sim_time() -> None:
@@ -43,14 +43,15 @@ def lean_sim_time() -> None:
     rospy's rules (wait for the first /clock, ROSTimeMovedBackwardsException, ROSInterruptException
     at shutdown, a 0.5 s wall-clock re-check). Call after rospy.init_node; without sim time it does
     nothing."""
-    global _deadlines
+    global _lean
     import rospy
     from rospy import rostime
     from rospy.impl import simtime
-    if rostime.is_wallclock() or _deadlines is not None:
+    if rostime.is_wallclock() or _lean:
         return
     import genpy
-    deadlines = _deadlines = []
+    _lean = True
+    deadlines: list[int] = []   # [ns] when each thread sleeping in ROS time wakes
     cond = rostime.get_rostime_cond()
 
     def set_rostime(t) -> None:
@@ -97,3 +98,10 @@ def lean_sim_time() -> None:
     simtime._set_rostime = set_rostime   # what the /clock subscription's callback calls
     rospy.timer.sleep = sleep            # Rate.sleep and so rospy.Timer
     rospy.sleep = sleep
+
+
+def init_node(name: str, **kwargs) -> None:
+    """rospy.init_node(name, **kwargs), then lean_sim_time(): how every node of the project starts."""
+    import rospy
+    rospy.init_node(name, **kwargs)
+    lean_sim_time()

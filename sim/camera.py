@@ -437,8 +437,6 @@ class RayCaster:
         cv2.LUT(u, self._gauss, dst=self._z)
         cv2.LUT(bgr, self._sigma, dst=self._s)
         cv2.multiply(self._s, self._z, dst=self._s)
-        if out is None:
-            return cv2.add(bgr, self._s, dtype=cv2.CV_8U)
         return cv2.add(bgr, self._s, dst=out, dtype=cv2.CV_8U)
 
     # ---- geometry -------------------------------------------------------------------------

@@ -19,7 +19,7 @@ from geometry_msgs.msg import Twist  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 
 from sar_common.rosparams import read_node_params  # noqa: E402
-from sar_common.simclock import lean_sim_time  # noqa: E402
+from sar_common.simclock import init_node  # noqa: E402
 from sim.person_driver import PersonDriver  # noqa: E402
 from sim.world import WorldError, load_world  # noqa: E402
 
@@ -31,8 +31,7 @@ def yaw_of(q) -> float:
 
 
 def main() -> int:
-    rospy.init_node("person_driver")
-    lean_sim_time()
+    init_node("person_driver")
     params = read_node_params(SCHEMA)
     try:
         world = load_world(params.world)

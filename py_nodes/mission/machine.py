@@ -203,8 +203,8 @@ class MissionMachine:
         if last is None or abs(last.stamp_s - p.stamp_s) > 0.05:
             return None  # no confirmed estimate at the tracker's last measurement to shorten towards
         k = PREDICT_MAX_S / gap
-        return Sighting(color, p.agent, last.x + k * (p.x - last.x), last.y + k * (p.y - last.y), p.stamp_s,
-                        visible=False, at_s=p.stamp_s + PREDICT_MAX_S)
+        return replace(p, x=last.x + k * (p.x - last.x), y=last.y + k * (p.y - last.y),
+                       at_s=p.stamp_s + PREDICT_MAX_S)
 
     def note_found(self, color: str, agent: str, now_s: float) -> None:
         """A person seen by an agent, whatever the state (counts as found; the first finder)."""
