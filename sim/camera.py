@@ -1,5 +1,8 @@
 """Pinhole cameras rendered by an exact, vectorised ray caster (numpy; no rospy).
 
+The pixel loops run in C++ (sim.raycast_native) when its library is built; the numpy code here
+is their reference and fallback.
+
 Why not pybullet's renderer: TinyRenderer and EGL each take ~20 ms per 320x240 frame here, which
 caps the simulator near RTF 3 with one 15 Hz camera. The world is made of boxes, so this module
 casts one ray per pixel centre and intersects it exactly with every visual shape in the Bullet
@@ -45,6 +48,7 @@ import cv2
 import numpy as np
 
 from sar_common.frames import quat_to_matrix  # (x, y, z, w); sim.engine imports it from here
+from sim import raycast_native
 
 SKY_RGB = (0.78, 0.82, 0.86)
 FLOOR_RGB = (0.93, 0.93, 0.93)
@@ -301,8 +305,9 @@ class RayCaster:
     """
 
     def __init__(self, model: CameraModel, scene: BulletScene, photometric: Photometric = IDEAL,
-                 rng: np.random.Generator | None = None):
+                 rng: np.random.Generator | None = None, native: bool = True):
         self.model = model
+        self.native = native   # cast the pixels with sim.raycast_native when it is loaded
         self.scene = scene
         self.photometric = photometric
         rng = rng if rng is not None else np.random.default_rng(0)
@@ -325,6 +330,7 @@ class RayCaster:
                 .astype(np.float32).reshape(256, 1)
             self._z = np.empty(shape, np.float32)
             self._s = np.empty(shape, np.float32)
+        self._noise_table = None   # (256, 256) uint8: noisy value of (value, random byte), on first use
 
     def _dirs(self, m: np.ndarray, r0=0, r1=None, c0=0, c1=None) -> list[np.ndarray]:
         """The 3 components (each (rows, cols) float32) of the window's ray directions in the
@@ -388,15 +394,15 @@ class RayCaster:
         """(n, 3) RGB in [0, 1+] of each face: Lambert with ambient, a white highlight, gains."""
         ph = self.photometric
         rgb = np.array([f[0] for f in faces], float).reshape(-1, 3)
-        ndl = np.array([0.0 if n is None or n is False else max(0.0, float(np.dot(n, LIGHT_DIR)))
-                        for _, n in faces])
+        sky = np.array([n is False for _, n in faces])
+        ball = np.array([n is None for _, n in faces])
+        normals = np.array([(0.0, 0.0, 0.0) if n is None or n is False else n for _, n in faces],
+                           float).reshape(-1, 3)
+        ndl = np.maximum(normals @ LIGHT_DIR, 0.0)
         lit = rgb * (ph.ambient + (1.0 - ph.ambient) * ndl)[:, None] + \
             (ph.highlight * ndl ** HIGHLIGHT_EXPONENT)[:, None]
-        for i, (_, n) in enumerate(faces):
-            if n is False:  # the sky: emitted, not lit
-                lit[i] = rgb[i]
-            elif n is None:  # spheres: one shade
-                lit[i] = rgb[i] * SPHERE_SHADE
+        lit[sky] = rgb[sky]                    # the sky: emitted, not lit
+        lit[ball] = rgb[ball] * SPHERE_SHADE   # spheres: one shade
         return lit * (ph.gain * math.exp(self._log_gain) * np.exp(self._log_wb))[None, :]
 
     @property
@@ -433,7 +439,22 @@ class RayCaster:
     def _noise(self, bgr, out: np.ndarray | None = None):
         """bgr + sqrt(shot * bgr + read^2) * z, z ~ N(0, 1) per pixel and channel, rounded (into
         `out` if given)."""
-        u = np.frombuffer(self.rng.bytes(bgr.size), np.uint8).reshape(bgr.shape)
+        # the frame's random bytes: whole 64-bit draws (a quarter of the cost of rng.bytes)
+        words = self.rng.integers(0, 1 << 64, -(-bgr.size // 8), dtype=np.uint64, endpoint=False)
+        u = words.view(np.uint8)[:bgr.size].reshape(bgr.shape)
+        if self.native and raycast_native.load() is not None:
+            if self._noise_table is None:
+                levels = np.arange(256, dtype=np.uint8)
+                self._noise_table = self._opencv_noise(*np.meshgrid(levels, levels, indexing="ij"))
+            return raycast_native.lut2(np.ascontiguousarray(bgr), u, self._noise_table, out)
+        return self._opencv_noise(bgr, u, out)
+
+    def _opencv_noise(self, bgr, u, out: np.ndarray | None = None):
+        """The noise of pixel values bgr with random bytes u (one shape), in OpenCV's float32
+        arithmetic; the native path looks up a table of all 256 x 256 (value, byte) pairs made with
+        it, so both give the same bytes."""
+        if self._z is None or self._z.shape != bgr.shape:
+            self._z, self._s = np.empty(bgr.shape, np.float32), np.empty(bgr.shape, np.float32)
         cv2.LUT(u, self._gauss, dst=self._z)
         cv2.LUT(bgr, self._sigma, dst=self._s)
         cv2.multiply(self._s, self._z, dst=self._s)
@@ -442,10 +463,9 @@ class RayCaster:
     # ---- geometry -------------------------------------------------------------------------
     def _geometry(self, o, rot, skip):
         """(depth, code, faces, ids): per face code, (albedo RGB, world normal; None for a
-        sphere, False for the sky) and its body id."""
+        sphere, False for the sky) and its body id. The pixels are cast by the native library
+        (sim.raycast_native) when it is loaded and `native` is on, else by numpy."""
         h, w = self.model.height, self.model.width
-        depth = np.full((h, w), np.inf, np.float32)
-        code = np.zeros((h, w), np.int32)
         scene = self.scene
         sky = np.array(SKY_RGB)
         floor = (np.array(FLOOR_RGB), (0.0, 0.0, 1.0))
@@ -453,31 +473,48 @@ class RayCaster:
         inside = scene.room is not None and 0 < o[0] < scene.room[0] and 0 < o[1] < scene.room[1] \
             and 0 <= o[2] < scene.room[2]
         if inside:
-            self._room(o, self._dirs(rot), depth, code)
+            mode = raycast_native.MODE_ROOM
             skip |= set(scene.walls)
             for n in ((1.0, 0.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, -1.0, 0.0)):
                 faces.append((np.array(WALL_RGB), n))
             ids = [-1, scene.floor_body, *scene.walls]
         else:
+            floor_seen = scene.floor_body is not None and o[2] >= 0
+            mode = raycast_native.MODE_FLOOR if floor_seen else raycast_native.MODE_EMPTY
             faces += [(np.zeros(3), False)] * 4
             ids = [-1, scene.floor_body, -1, -1, -1, -1]
-            if scene.floor_body is not None and o[2] >= 0:
-                self._floor(o, rot, depth, code)
         (bc, br, bh, brgb, bid), (sc, sr, srgb, sid) = scene.posed(skip)
-        windows = self._box_windows(o, rot, bc, br, bh)
+        box_codes = []
         for k in range(len(bid)):
-            base = len(faces)
+            box_codes.append(len(faces))
             for axis in range(3):
                 n = br[k][:, axis]
                 faces.append((brgb[k], n))
                 faces.append((brgb[k], -n))
             ids += [bid[k]] * 6
-            if windows[k] is not None:
-                self._box(o, rot, depth, code, bc[k], br[k], bh[k], base, windows[k])
+        sphere_codes = []
         for k in range(len(sid)):
             faces.append((srgb[k], None))
             ids.append(sid[k])
-            self._sphere(o, rot, depth, code, sc[k], sr[k], len(faces) - 1)
+            sphere_codes.append(len(faces) - 1)
+        if self.native and raycast_native.load() is not None:
+            depth = np.empty((h, w), np.float32)
+            code = np.empty((h, w), np.int32)
+            raycast_native.cast(self.model, o, rot, mode, scene.room, (bc, br, bh, box_codes),
+                                (sc, sr, sphere_codes), depth, code)
+            return depth, code, faces, ids
+        depth = np.full((h, w), np.inf, np.float32)
+        code = np.zeros((h, w), np.int32)
+        if mode == raycast_native.MODE_ROOM:
+            self._room(o, self._dirs(rot), depth, code)
+        elif mode == raycast_native.MODE_FLOOR:
+            self._floor(o, rot, depth, code)
+        windows = self._box_windows(o, rot, bc, br, bh)
+        for k in range(len(bid)):
+            if windows[k] is not None:
+                self._box(o, rot, depth, code, bc[k], br[k], bh[k], box_codes[k], windows[k])
+        for k in range(len(sid)):
+            self._sphere(o, rot, depth, code, sc[k], sr[k], sphere_codes[k])
         return depth, code, faces, ids
 
     def _floor(self, o, rot, depth, code):

@@ -149,9 +149,12 @@ class AttitudeController:
         self.inertia = np.array(inertia_kgm2, dtype=float)
 
     def rate_setpoint(self, r: np.ndarray, r_sp: np.ndarray, yaw_rate_ff: float = 0.0) -> np.ndarray:
+        """Body rates [rad/s, FRD] that turn the attitude r (body FRD → local, 3x3) towards r_sp."""
+        return self.rate_setpoint_q(matrix_to_quat(r), matrix_to_quat(r_sp), yaw_rate_ff)
+
+    def rate_setpoint_q(self, q, q_sp, yaw_rate_ff: float = 0.0) -> np.ndarray:
+        """rate_setpoint on unit quaternions (x, y, z, w; either sign)."""
         prm = self.p
-        q = matrix_to_quat(r)
-        q_sp = matrix_to_quat(r_sp)
         x, y, z, w = quat_multiply(quat_conjugate(q), q_sp)
         if w < 0:
             x, y, z = -x, -y, -z

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sar_common.frames import euler_to_matrix, wrap_pi
+from sar_common.frames import euler_to_matrix, quat_from_euler, quat_positive, wrap_pi
 
 GRAVITY_MS2 = 9.80665
 EV_CTRL_HPOS, EV_CTRL_VPOS, EV_CTRL_VEL, EV_CTRL_YAW = 1, 2, 4, 8
@@ -118,7 +118,7 @@ class LocalPositionEstimator:
         self._last_rot_s = 0.0
         self._r = np.eye(3)
         self._acc_dt = 0.0                     # IMU integrated since the last prediction: time [s]
-        self._dv = np.zeros(3)                 # ... and velocity change, gravity removed [m/s]
+        self._dv = (0.0, 0.0, 0.0)             # ... and velocity change, gravity removed [m/s]
 
     # -- validity
     def xy_valid(self, t_s: float | None = None) -> bool:
@@ -140,6 +140,11 @@ class LocalPositionEstimator:
     def attitude(self) -> np.ndarray:
         """Rotation body FRD → local frame (the attitude estimate)."""
         return self._r
+
+    @property
+    def attitude_quat(self) -> tuple[float, float, float, float]:
+        """The attitude as a unit quaternion (x, y, z, w), w >= 0 (the same rotation as `attitude`)."""
+        return quat_positive(quat_from_euler(self.roll, self.pitch, self.yaw))
 
     @property
     def euler(self) -> tuple[float, float, float]:
@@ -164,17 +169,23 @@ class LocalPositionEstimator:
             # external yaw lost: the heading coasts on the gyro, the local frame stays the external
             # one (the compass would pull it to north)
             self.heading_source = "gyro"
-        self._r = euler_to_matrix(self.roll, self.pitch, self.yaw)
-        acc_local = self._r @ np.asarray(accel_frd, dtype=float) + np.array([0.0, 0.0, GRAVITY_MS2])
-        self._dv += acc_local * dt_s
+        self._r = r = euler_to_matrix(self.roll, self.pitch, self.yaw)
+        # the specific force into the local frame, gravity removed, summed (scalars: numpy's
+        # per-call cost on 3-vectors is most of the time at 200 Hz)
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r.tolist()
+        fx, fy, fz = float(accel_frd[0]), float(accel_frd[1]), float(accel_frd[2])
+        dvx, dvy, dvz = self._dv
+        self._dv = (dvx + (r00 * fx + r01 * fy + r02 * fz) * dt_s,
+                    dvy + (r10 * fx + r11 * fy + r12 * fz) * dt_s,
+                    dvz + (r20 * fx + r21 * fy + r22 * fz + GRAVITY_MS2) * dt_s)
         self._acc_dt += dt_s
         if not predict:
             return
         dt, self._acc_dt = self._acc_dt, 0.0
-        acc, self._dv = self._dv / dt, np.zeros(3)
+        dv, self._dv = self._dv, (0.0, 0.0, 0.0)
         q = self.p.accel_noise_ms2 ** 2
-        for i, a in enumerate(self.axes):
-            a.predict(float(acc[i]), dt, q)
+        for a, dvi in zip(self.axes, dv, strict=True):
+            a.predict(dvi / dt, dt, q)
         xy = self.xy_valid(t_s)
         if self._xy_was_valid and not xy:
             self._z_from_source = False

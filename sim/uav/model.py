@@ -50,7 +50,7 @@ class QuadrotorModel:
     """Six-degree-of-freedom quadrotor. `step(dt_s)` advances the state; inputs are set with
     `set_command(thrust_n, torque_nm)`; `motors_enabled = False` cuts the motors at once."""
 
-    MAX_STEP_S = 0.002
+    MAX_STEP_S = 0.0025   # the simulator's physics step (400 Hz): one integration step per step
 
     def __init__(self, params: AirframeParams | None = None, position=(0.0, 0.0, 0.0), yaw_rad: float = 0.0,
                  ground_z_m: float = 0.0):
@@ -62,10 +62,11 @@ class QuadrotorModel:
         self.inertia = np.array(self.params.inertia_kgm2, dtype=float)
         self._inertia = tuple(float(v) for v in self.params.inertia_kgm2)
         self.max_torque = np.array(self.params.max_torque_nm, dtype=float)
+        self._max_torque = tuple(float(v) for v in self.params.max_torque_nm)
         self.thrust_n = 0.0                      # actual (after motor lag)
         self.torque_nm = np.zeros(3)
         self._thrust_cmd = 0.0
-        self._torque_cmd = np.zeros(3)
+        self._torque_cmd = (0.0, 0.0, 0.0)
         self.motors_enabled = True
         self.on_ground = self.state.p[2] <= self.ground_z_m + 1e-6
         self.accel_map = np.zeros(3)             # last linear acceleration [m/s²], map frame
@@ -81,8 +82,9 @@ class QuadrotorModel:
 
     def set_command(self, thrust_n: float, torque_nm) -> None:
         self._thrust_cmd = min(max(float(thrust_n), 0.0), self.params.max_thrust_n)
-        m = self.max_torque   # min/max, not np.clip: np.clip costs ~10 us per call
-        self._torque_cmd = np.minimum(np.maximum(np.asarray(torque_nm, dtype=float), -m), m)
+        # per axis in scalars (np.clip costs ~10 us per call)
+        self._torque_cmd = tuple(min(max(float(t), -m), m)
+                                 for t, m in zip(torque_nm, self._max_torque, strict=True))
 
     def rotation(self) -> np.ndarray:
         """Body FLU → map."""
@@ -94,11 +96,13 @@ class QuadrotorModel:
         return self.rotation().T @ (self.accel_map - g)
 
     def step(self, dt_s: float) -> None:
-        remaining = float(dt_s)
-        while remaining > 1e-12:
-            h = min(self.MAX_STEP_S, remaining)
+        if dt_s <= 0.0:
+            return
+        # equal steps of at most MAX_STEP_S (a 2.5 ms step is one, not 2 + 0.5 ms)
+        n = max(1, math.ceil(float(dt_s) / self.MAX_STEP_S - 1e-9))
+        h = float(dt_s) / n
+        for _ in range(n):
             self._substep(h)
-            remaining -= h
         self.time_s += dt_s
 
     def _substep(self, h: float) -> None:

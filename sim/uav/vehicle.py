@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sar_common.frames import R_FRD_FLU, euler_to_matrix
+from sar_common.frames import matrix_to_quat, quat_from_euler
 from sim.uav.commander import (
     ACCEPTED,
     SEV_CRITICAL,
@@ -105,7 +105,8 @@ class SimulatedVehicle:
         self.ctrl_dt = 1.0 / cfg.control_rate_hz
         self._outer_every = _divisor(cfg.control_rate_hz, cfg.position_rate_hz, "position_rate_hz")
         self._land_every = _divisor(cfg.control_rate_hz, cfg.land_detector_rate_hz, "land_detector_rate_hz")
-        self._att_target: tuple | None = None   # (collective, attitude setpoint, yaw rate ff) or idle
+        self._att_target: tuple | None = None   # (collective, attitude setpoint as a quaternion,
+        #                                          yaw rate ff) or idle
         self._cycles = 0                     # control cycles run; the next is at _cycles * ctrl_dt
         self.offboard_sp = Setpoint(velocity=(0.0, 0.0, 0.0))
         self.sticks = RcSticks()
@@ -291,11 +292,12 @@ class SimulatedVehicle:
                 self._cycles += 1
                 continue
             until = min(end, cycle_s)
-            if until > self.time_s + 1e-12:
+            if until >= end - 1e-9:   # (a cycle due within 1 ns of the end runs at the next call)
+                until = end
+            if until > self.time_s + 1e-9:
                 self.model.step(until - self.time_s)
             self.time_s = until
-            if until >= end - 1e-12:
-                self.time_s = end
+            if until >= end:
                 return
 
     def _gps_input(self, pos_ned: np.ndarray) -> bool:
@@ -374,13 +376,14 @@ class SimulatedVehicle:
                 self._att_target = self._position_control(h * self._outer_every)
             thrust, torque_frd = self._attitude_control()
             self._collective = thrust
-            self.model.set_command(thrust, R_FRD_FLU @ torque_frd)
+            tx, ty, tz = torque_frd.tolist()
+            self.model.set_command(thrust, (tx, -ty, -tz))   # FRD → FLU
             if not self._landed:
                 self._flight_s += h
         else:
             self._collective, self._vsp_down, self._att_target = 0.0, False, None
             self.pos_ctrl.reset()
-            self.model.set_command(0.0, np.zeros(3))
+            self.model.set_command(0.0, (0.0, 0.0, 0.0))
 
     def reposition(self, target, yaw: float | None = None) -> None:
         """Hold at `target` (local NED) instead of where Hold was engaged (DO_REPOSITION)."""
@@ -465,8 +468,8 @@ class SimulatedVehicle:
                 collective = s.throttle * max_thrust
                 if self._landed and collective < 1.05 * self.hover_thrust_n:
                     return None
-            r_sp = euler_to_matrix(s.roll * tilt, -s.pitch * tilt, self.hold_yaw)
-            return collective, r_sp, s.yaw * math.radians(120.0)
+            q_sp = quat_from_euler(s.roll * tilt, -s.pitch * tilt, self.hold_yaw)
+            return collective, q_sp, s.yaw * math.radians(120.0)
 
         sp, xy_controlled = self._mode_setpoint(h)
         self.last_setpoint = sp              # reported in POSITION_TARGET_LOCAL_NED
@@ -495,7 +498,7 @@ class SimulatedVehicle:
             yaw = self.hold_yaw
         r_sp = attitude_from_thrust(thrust, yaw)
         self.last_att_sp = r_sp
-        return math.hypot(*thrust), r_sp, yaw_rate_ff   # np.linalg.norm costs ~8 us
+        return math.hypot(*thrust), matrix_to_quat(r_sp), yaw_rate_ff   # np.linalg.norm costs ~8 us
 
     def _attitude_control(self) -> tuple[float, np.ndarray]:
         """The inner loops, every cycle: the attitude setpoint of the outer loop to body rates
@@ -503,8 +506,8 @@ class SimulatedVehicle:
         target = self._att_target
         if target is None:
             return self.cfg.control.mpc_thr_min * self.cfg.airframe.max_thrust_n, np.zeros(3)
-        collective, r_sp, yaw_rate_ff = target
-        rate_sp = self.att_ctrl.rate_setpoint(self.attitude_local(), r_sp, yaw_rate_ff)
+        collective, q_sp, yaw_rate_ff = target
+        rate_sp = self.att_ctrl.rate_setpoint_q(self.estimator.attitude_quat, q_sp, yaw_rate_ff)
         self.last_rate_sp = rate_sp
         return collective, self.att_ctrl.torque(rate_sp, self.body_rates_frd())
 
