@@ -160,6 +160,7 @@ class UdpLink:
         self.intervals = {_ID[n]: r for n, r in (streams or {}).items()}   # msg id → Hz
         self.default_rates = dict(self.intervals)
         self.next_due = {k: 0.0 for k in self.intervals}
+        self.earliest_due = 0.0   # no stream is due before this (send_due skips the link until then)
         self.mav = M.MAVLink(None, srcSystem=sysid, srcComponent=compid)
         self.mav.robust_parsing = True
         self.rng = rng
@@ -339,11 +340,17 @@ class MavlinkEndpoint:
             self._send(self._mav().mission_item_reached_encode(nav.reached.pop(0)))
         self.mission.update(now)
         for lk in self.links.values():
+            if now + 1e-9 < lk.earliest_due:   # (most steps: nothing due on this link)
+                continue
             due = lk.next_due
+            earliest = math.inf
             for msg_id, rate in lk.intervals.items():
-                if rate > 0 and now + 1e-9 >= due[msg_id]:
-                    due[msg_id] = max(due[msg_id] + 1.0 / rate, now)
-                    self._send_stream(msg_id, lk)
+                if rate > 0:
+                    if now + 1e-9 >= due[msg_id]:
+                        due[msg_id] = max(due[msg_id] + 1.0 / rate, now)
+                        self._send_stream(msg_id, lk)
+                    earliest = min(earliest, due[msg_id])
+            lk.earliest_due = earliest
 
     def close(self) -> None:
         for lk in self.links.values():
@@ -686,6 +693,7 @@ class MavlinkEndpoint:
             else:
                 lk.intervals[msg_id] = 1e6 / interval_us
             lk.next_due[msg_id] = v.time_s
+            lk.earliest_due = min(lk.earliest_due, v.time_s)
             return ACCEPTED, ""
         if cmd in (MAV_CMD_REQUEST_MESSAGE, MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES):
             msg_id = int(num(0)) if cmd == MAV_CMD_REQUEST_MESSAGE else M.MAVLINK_MSG_ID_AUTOPILOT_VERSION
