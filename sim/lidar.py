@@ -8,9 +8,12 @@ range_min gives -inf (REP-117).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
+
+_RAY_THREADS = min(2, os.cpu_count() or 1)   # Bullet's rayTestBatch threads per scan
 
 
 @dataclass(frozen=True)
@@ -45,7 +48,8 @@ class Lidar:
         o = np.asarray(origin, float)
         ends = o + local @ rot.T
         starts = np.broadcast_to(o, ends.shape)
-        hits = self.client.rayTestBatch(starts.tolist(), ends.tolist())
+        # two threads: each ray's result is the same, the scan takes ~60 % of the wall time
+        hits = self.client.rayTestBatch(starts.tolist(), ends.tolist(), numThreads=_RAY_THREADS)
         frac = np.array([h[2] if h[0] >= 0 else np.inf for h in hits])
         ranges = frac * p.range_max_m
         hit = np.isfinite(ranges)
