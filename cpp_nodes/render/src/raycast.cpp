@@ -9,9 +9,9 @@
 
 namespace {
 
-constexpr float kEps = 1e-6f;         // _EPS: nearest accepted hit along a ray
-constexpr double kNear = 1e-3;        // _NEAR: near plane of the culling [m]
-constexpr double kFloorMinZ = 1e-4;   // _FLOOR_MIN_Z: a camera on the floor sees it this far away
+constexpr float kEps = 1e-6f;        // _EPS: nearest accepted hit along a ray
+constexpr double kNear = 1e-3;       // _NEAR: near plane of the culling [m]
+constexpr double kFloorMinZ = 1e-4;  // _FLOOR_MIN_Z: a camera on the floor sees it this far away
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // all ones if b, else 0: selections through integer masks, which the compiler vectorises (a
@@ -25,7 +25,7 @@ struct Window {
 struct Image {
   int width, height;
   double fx, fy, cx, cy;
-  std::vector<float> u, v;   // ray direction (u[col], v[row], 1) in the optical frame
+  std::vector<float> u, v;  // ray direction (u[col], v[row], 1) in the optical frame
   float* depth;
   int32_t* code;
 };
@@ -37,7 +37,9 @@ struct Mat3f {
     for (int i = 0; i < 9; ++i) m[i] = static_cast<float>(d[i]);
   }
   // component a of the ray of pixel (u, v): m[a,0] u + (m[a,1] v + m[a,2])
-  float dir(int a, float u, float v) const { return m[3 * a] * u + (m[3 * a + 1] * v + m[3 * a + 2]); }
+  float dir(int a, float u, float v) const {
+    return m[3 * a] * u + (m[3 * a + 1] * v + m[3 * a + 2]);
+  }
 };
 
 // RayCaster._room: exit point of each ray from the arena's inside
@@ -52,7 +54,7 @@ void room(const Image& im, const Mat3f& m, const double* o_in, const double* siz
     const float v = im.v[r];
     float* depth = im.depth + static_cast<size_t>(r) * im.width;
     int32_t* code = im.code + static_cast<size_t>(r) * im.width;
-    for (int c = 0; c < im.width; ++c) {   // (branch-free, so that the compiler vectorises it)
+    for (int c = 0; c < im.width; ++c) {  // (branch-free, so that the compiler vectorises it)
       const float u = im.u[c];
       const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
       const float i0 = 1.0f / d0, i1 = 1.0f / d1, i2 = 1.0f / d2;
@@ -109,10 +111,11 @@ bool box_window(const Image& im, const double* o, const double* rot, const doubl
                              (k & 4 ? 1.0 : -1.0) * half[2]};
     double rel[3];
     for (int a = 0; a < 3; ++a) {
-      rel[a] = centre[a] + brot[3 * a] * local[0] + brot[3 * a + 1] * local[1] + brot[3 * a + 2] * local[2] -
-               o[a];
+      rel[a] = centre[a] + brot[3 * a] * local[0] + brot[3 * a + 1] * local[1] +
+               brot[3 * a + 2] * local[2] - o[a];
     }
-    for (int i = 0; i < 3; ++i) p[k][i] = rel[0] * rot[i] + rel[1] * rot[3 + i] + rel[2] * rot[6 + i];
+    for (int i = 0; i < 3; ++i)
+      p[k][i] = rel[0] * rot[i] + rel[1] * rot[3 + i] + rel[2] * rot[6 + i];
   }
   double umin = std::numeric_limits<double>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
   bool any = false;
@@ -128,7 +131,7 @@ bool box_window(const Image& im, const double* o, const double* rot, const doubl
   for (int k = 0; k < 8; ++k) {
     if (p[k][2] >= kNear) add(p[k], p[k][2]);
   }
-  for (int bit = 1; bit <= 4; bit <<= 1) {   // the 12 edges, in _EDGES' order
+  for (int bit = 1; bit <= 4; bit <<= 1) {  // the 12 edges, in _EDGES' order
     for (int a = 0; a < 8; ++a) {
       if (a & bit) continue;
       const int b = a | bit;
@@ -145,16 +148,18 @@ bool box_window(const Image& im, const double* o, const double* rot, const doubl
 }
 
 // RayCaster._box: slab test in the box's frame over its window; the face entered sets the code
-void box(const Image& im, const double* o, const double* rot, const double* centre, const double* brot,
-         const double* half, int32_t base, const Window& w) {
+void box(const Image& im, const double* o, const double* rot, const double* centre,
+         const double* brot, const double* half, int32_t base, const Window& w) {
   double ol[3], mt[9];
   bool inside = true;
-  for (int a = 0; a < 3; ++a) {   // ol = brot^T (o - centre); mt = brot^T rot
-    ol[a] = brot[a] * (o[0] - centre[0]) + brot[3 + a] * (o[1] - centre[1]) + brot[6 + a] * (o[2] - centre[2]);
+  for (int a = 0; a < 3; ++a) {  // ol = brot^T (o - centre); mt = brot^T rot
+    ol[a] = brot[a] * (o[0] - centre[0]) + brot[3 + a] * (o[1] - centre[1]) +
+            brot[6 + a] * (o[2] - centre[2]);
     inside = inside && std::fabs(ol[a]) < half[a];
-    for (int j = 0; j < 3; ++j) mt[3 * a + j] = brot[a] * rot[j] + brot[3 + a] * rot[3 + j] + brot[6 + a] * rot[6 + j];
+    for (int j = 0; j < 3; ++j)
+      mt[3 * a + j] = brot[a] * rot[j] + brot[3 + a] * rot[3 + j] + brot[6 + a] * rot[6 + j];
   }
-  if (inside) return;   // the camera is inside this box: it does not see it
+  if (inside) return;  // the camera is inside this box: it does not see it
   const Mat3f m(mt);
   float lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
@@ -165,15 +170,15 @@ void box(const Image& im, const double* o, const double* rot, const double* cent
     const float v = im.v[r];
     float* depth = im.depth + static_cast<size_t>(r) * im.width;
     int32_t* code = im.code + static_cast<size_t>(r) * im.width;
-    for (int c = w.c0; c < w.c1; ++c) {   // (branch-free, so that the compiler vectorises it)
+    for (int c = w.c0; c < w.c1; ++c) {  // (branch-free, so that the compiler vectorises it)
       const float u = im.u[c];
       const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
       const float i0 = 1.0f / d0, i1 = 1.0f / d1, i2 = 1.0f / d2;
-      const float a0 = lo[0] * i0, b0 = hi[0] * i0, a1 = lo[1] * i1, b1 = hi[1] * i1, a2 = lo[2] * i2,
-                  b2 = hi[2] * i2;
+      const float a0 = lo[0] * i0, b0 = hi[0] * i0, a1 = lo[1] * i1, b1 = hi[1] * i1,
+                  a2 = lo[2] * i2, b2 = hi[2] * i2;
       // a ray along a face's plane gives 0 * inf: numpy's NaN, never a hit
-      const int32_t nan = mask(a0 != a0) | mask(b0 != b0) | mask(a1 != a1) | mask(b1 != b1) | mask(a2 != a2) |
-                          mask(b2 != b2);
+      const int32_t nan = mask(a0 != a0) | mask(b0 != b0) | mask(a1 != a1) | mask(b1 != b1) |
+                          mask(a2 != a2) | mask(b2 != b2);
       const float m0 = std::min(a0, b0), m1 = std::min(a1, b1), m2 = std::min(a2, b2);
       const float tfar = std::min(std::min(std::max(a0, b0), std::max(a1, b1)), std::max(a2, b2));
       const float tnear = std::max(std::max(m0, m1), m2);
@@ -191,11 +196,12 @@ void box(const Image& im, const double* o, const double* rot, const double* cent
 }
 
 // RayCaster._cull: the image rectangle a sphere can cover
-bool sphere_window(const Image& im, const double* o, const double* rot, const double* centre, double radius,
-                   Window* w) {
+bool sphere_window(const Image& im, const double* o, const double* rot, const double* centre,
+                   double radius, Window* w) {
   double p[3];
   for (int i = 0; i < 3; ++i) {
-    p[i] = rot[i] * (centre[0] - o[0]) + rot[3 + i] * (centre[1] - o[1]) + rot[6 + i] * (centre[2] - o[2]);
+    p[i] = rot[i] * (centre[0] - o[0]) + rot[3 + i] * (centre[1] - o[1]) +
+           rot[6 + i] * (centre[2] - o[2]);
   }
   if (p[2] + radius <= 1e-3) return false;
   if (p[2] - radius <= 1e-3) {
@@ -221,14 +227,15 @@ void sphere(const Image& im, const Mat3f& m, const double* o, const double* cent
             int32_t face_code, const Window& w) {
   const double oc[3] = {o[0] - centre[0], o[1] - centre[1], o[2] - centre[2]};
   const double cc = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2] - radius * radius;
-  if (cc < 0) return;   // the camera is inside the sphere
-  const float ocf[3] = {static_cast<float>(oc[0]), static_cast<float>(oc[1]), static_cast<float>(oc[2])};
+  if (cc < 0) return;  // the camera is inside the sphere
+  const float ocf[3] = {static_cast<float>(oc[0]), static_cast<float>(oc[1]),
+                        static_cast<float>(oc[2])};
   const float ccf = static_cast<float>(cc);
   for (int r = w.r0; r < w.r1; ++r) {
     const float v = im.v[r];
     float* depth = im.depth + static_cast<size_t>(r) * im.width;
     int32_t* code = im.code + static_cast<size_t>(r) * im.width;
-    for (int c = w.c0; c < w.c1; ++c) {   // (branch-free, so that the compiler vectorises it)
+    for (int c = w.c0; c < w.c1; ++c) {  // (branch-free, so that the compiler vectorises it)
       const float u = im.u[c];
       const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
       const float a = d0 * d0 + d1 * d1 + d2 * d2;
@@ -256,21 +263,24 @@ int sar_lut2(int64_t n, const uint8_t* a, const uint8_t* b, const uint8_t* table
   return 0;
 }
 
-int sar_raycast(int width, int height, double fx, double fy, double cx, double cy, const double* origin,
-                const double* rot, int mode, const double* room_size, int n_boxes, const double* box_centres,
-                const double* box_rots, const double* box_halves, const int32_t* box_codes, int n_spheres,
-                const double* sphere_centres, const double* sphere_radii, const int32_t* sphere_codes,
-                float* depth, int32_t* code) {
+int sar_raycast(int width, int height, double fx, double fy, double cx, double cy,
+                const double* origin, const double* rot, int mode, const double* room_size,
+                int n_boxes, const double* box_centres, const double* box_rots,
+                const double* box_halves, const int32_t* box_codes, int n_spheres,
+                const double* sphere_centres, const double* sphere_radii,
+                const int32_t* sphere_codes, float* depth, int32_t* code) {
   if (width <= 0 || height <= 0 || !(fx > 0) || !(fy > 0) || origin == nullptr || rot == nullptr ||
       depth == nullptr || code == nullptr || n_boxes < 0 || n_spheres < 0 ||
       (mode == SAR_RAYCAST_ROOM && room_size == nullptr) ||
       (mode != SAR_RAYCAST_EMPTY && mode != SAR_RAYCAST_ROOM && mode != SAR_RAYCAST_FLOOR) ||
       (n_boxes > 0 && (box_centres == nullptr || box_rots == nullptr || box_halves == nullptr ||
                        box_codes == nullptr)) ||
-      (n_spheres > 0 && (sphere_centres == nullptr || sphere_radii == nullptr || sphere_codes == nullptr))) {
+      (n_spheres > 0 &&
+       (sphere_centres == nullptr || sphere_radii == nullptr || sphere_codes == nullptr))) {
     return -1;
   }
-  Image im{width, height, fx, fy, cx, cy, std::vector<float>(width), std::vector<float>(height), depth, code};
+  Image im{width, height, fx, fy, cx, cy, std::vector<float>(width), std::vector<float>(height),
+           depth, code};
   for (int c = 0; c < width; ++c) im.u[c] = static_cast<float>((c - cx) / fx);
   for (int r = 0; r < height; ++r) im.v[r] = static_cast<float>((r - cy) / fy);
   const Mat3f m(rot);
@@ -284,8 +294,10 @@ int sar_raycast(int width, int height, double fx, double fy, double cx, double c
   }
   for (int k = 0; k < n_boxes; ++k) {
     Window w{};
-    if (box_window(im, origin, rot, box_centres + 3 * k, box_rots + 9 * k, box_halves + 3 * k, &w)) {
-      box(im, origin, rot, box_centres + 3 * k, box_rots + 9 * k, box_halves + 3 * k, box_codes[k], w);
+    if (box_window(im, origin, rot, box_centres + 3 * k, box_rots + 9 * k, box_halves + 3 * k,
+                   &w)) {
+      box(im, origin, rot, box_centres + 3 * k, box_rots + 9 * k, box_halves + 3 * k, box_codes[k],
+          w);
     }
   }
   for (int k = 0; k < n_spheres; ++k) {

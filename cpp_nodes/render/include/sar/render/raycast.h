@@ -17,10 +17,11 @@ int sar_raycast_version();
 
 // Scene mode of `sar_raycast`.
 enum SarRaycastMode {
-  SAR_RAYCAST_EMPTY = 0,   // nothing but the shapes given (depth +inf, code 0 elsewhere)
-  SAR_RAYCAST_ROOM = 1,    // the camera strictly inside the box [0, room]: codes 0 open top,
-                           // 1 floor, 2 wall x = 0, 3 wall x = room_x, 4 wall y = 0, 5 wall y = room_y
-  SAR_RAYCAST_FLOOR = 2,   // the plane z = 0 seen from a camera at z >= 0: code 1
+  SAR_RAYCAST_EMPTY = 0,  // nothing but the shapes given (depth +inf, code 0 elsewhere)
+  SAR_RAYCAST_ROOM =
+      1,  // the camera strictly inside the box [0, room]: codes 0 open top,
+          // 1 floor, 2 wall x = 0, 3 wall x = room_x, 4 wall y = 0, 5 wall y = room_y
+  SAR_RAYCAST_FLOOR = 2,  // the plane z = 0 seen from a camera at z >= 0: code 1
 };
 
 // width x height pixels; pinhole fx, fy, cx, cy; origin[3] (world); rot[9] row-major, its columns
@@ -29,11 +30,11 @@ enum SarRaycastMode {
 // 4 (-z), 5 (+z)); spheres: centre[3], radius and code. `depth` (float32) and `code` (int32) are
 // row-major height x width and are fully written. Returns 0, or -1 on a bad argument.
 int sar_raycast(int width, int height, double fx, double fy, double cx, double cy,
-                const double* origin, const double* rot, int mode, const double* room,
-                int n_boxes, const double* box_centres, const double* box_rots,
-                const double* box_halves, const int32_t* box_codes,
-                int n_spheres, const double* sphere_centres, const double* sphere_radii,
-                const int32_t* sphere_codes, float* depth, int32_t* code);
+                const double* origin, const double* rot, int mode, const double* room, int n_boxes,
+                const double* box_centres, const double* box_rots, const double* box_halves,
+                const int32_t* box_codes, int n_spheres, const double* sphere_centres,
+                const double* sphere_radii, const int32_t* sphere_codes, float* depth,
+                int32_t* code);
 
 // A two-input look-up: out[i] = table[a[i] * 256 + b[i]] for i < n (`table`: 65536 bytes). The
 // camera's pixel noise is one (RayCaster._noise: a = the pixel, b = its random byte). `out` may be
