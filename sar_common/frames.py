@@ -43,7 +43,8 @@ def cross(a: Sequence[float], b: Sequence[float]) -> np.ndarray:
 # ---------------------------------------------------------------------------------- quaternions
 def quat_normalize(q: Sequence[float]) -> Quat:
     """Unit quaternion of q; raises ValueError for a zero or non-finite q."""
-    x, y, z, w = (float(v) for v in q)
+    # (tolist: a numpy array's elements without a numpy scalar each, ~6 times faster)
+    x, y, z, w = q.tolist() if isinstance(q, np.ndarray) else map(float, q)
     n = math.sqrt(x * x + y * y + z * z + w * w)
     if n < 1e-12 or not math.isfinite(n):
         raise ValueError(f"cannot normalise quaternion {tuple(q)!r}")

@@ -330,7 +330,12 @@ class RayCaster:
                 .astype(np.float32).reshape(256, 1)
             self._z = np.empty(shape, np.float32)
             self._s = np.empty(shape, np.float32)
-        self._noise_table = None   # (256, 256) uint8: noisy value of (value, random byte), on first use
+            # (256, 256) uint8: the noisy value of each (value, random byte), for the native path
+            levels = np.arange(256, dtype=np.uint8)
+            self._noise_table = self._opencv_noise(*np.meshgrid(levels, levels, indexing="ij"))
+
+    def _use_native(self) -> bool:
+        return self.native and raycast_native.load() is not None
 
     def _dirs(self, m: np.ndarray, r0=0, r1=None, c0=0, c1=None) -> list[np.ndarray]:
         """The 3 components (each (rows, cols) float32) of the window's ray directions in the
@@ -442,10 +447,7 @@ class RayCaster:
         # the frame's random bytes: whole 64-bit draws (a quarter of the cost of rng.bytes)
         words = self.rng.integers(0, 1 << 64, -(-bgr.size // 8), dtype=np.uint64, endpoint=False)
         u = words.view(np.uint8)[:bgr.size].reshape(bgr.shape)
-        if self.native and raycast_native.load() is not None:
-            if self._noise_table is None:
-                levels = np.arange(256, dtype=np.uint8)
-                self._noise_table = self._opencv_noise(*np.meshgrid(levels, levels, indexing="ij"))
+        if self._use_native():
             return raycast_native.lut2(np.ascontiguousarray(bgr), u, self._noise_table, out)
         return self._opencv_noise(bgr, u, out)
 
@@ -453,12 +455,12 @@ class RayCaster:
         """The noise of pixel values bgr with random bytes u (one shape), in OpenCV's float32
         arithmetic; the native path looks up a table of all 256 x 256 (value, byte) pairs made with
         it, so both give the same bytes."""
-        if self._z is None or self._z.shape != bgr.shape:
-            self._z, self._s = np.empty(bgr.shape, np.float32), np.empty(bgr.shape, np.float32)
-        cv2.LUT(u, self._gauss, dst=self._z)
-        cv2.LUT(bgr, self._sigma, dst=self._s)
-        cv2.multiply(self._s, self._z, dst=self._s)
-        return cv2.add(bgr, self._s, dst=out, dtype=cv2.CV_8U)
+        z, sigma = ((self._z, self._s) if self._z.shape == bgr.shape   # (the frame's buffers)
+                    else (np.empty(bgr.shape, np.float32), np.empty(bgr.shape, np.float32)))
+        cv2.LUT(u, self._gauss, dst=z)
+        cv2.LUT(bgr, self._sigma, dst=sigma)
+        cv2.multiply(sigma, z, dst=sigma)
+        return cv2.add(bgr, sigma, dst=out, dtype=cv2.CV_8U)
 
     # ---- geometry -------------------------------------------------------------------------
     def _geometry(self, o, rot, skip):
@@ -497,7 +499,7 @@ class RayCaster:
             faces.append((srgb[k], None))
             ids.append(sid[k])
             sphere_codes.append(len(faces) - 1)
-        if self.native and raycast_native.load() is not None:
+        if self._use_native():
             depth = np.empty((h, w), np.float32)
             code = np.empty((h, w), np.int32)
             raycast_native.cast(self.model, o, rot, mode, scene.room, (bc, br, bh, box_codes),

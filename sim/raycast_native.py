@@ -24,6 +24,7 @@ _tried = False
 _dbl = ctypes.POINTER(ctypes.c_double)
 _i32 = ctypes.POINTER(ctypes.c_int32)
 _f32 = ctypes.POINTER(ctypes.c_float)
+_u8 = ctypes.POINTER(ctypes.c_uint8)
 
 
 def library_path() -> Path | None:
@@ -56,7 +57,6 @@ def load(warn: bool = True):
                                         ctypes.c_double, ctypes.c_double, _dbl, _dbl, ctypes.c_int, _dbl,
                                         ctypes.c_int, _dbl, _dbl, _dbl, _i32,
                                         ctypes.c_int, _dbl, _dbl, _i32, _f32, _i32]
-            _u8 = ctypes.POINTER(ctypes.c_uint8)
             lib.sar_lut2.restype = ctypes.c_int
             lib.sar_lut2.argtypes = [ctypes.c_int64, _u8, _u8, _u8, _u8]
             _lib = lib
@@ -121,7 +121,6 @@ def lut2(a: np.ndarray, b: np.ndarray, table: np.ndarray, out: np.ndarray | None
         out = np.empty_like(a)
     elif out.shape != a.shape or out.dtype != np.uint8 or not out.flags.c_contiguous:
         raise ValueError("out must be a C-contiguous uint8 array of a's shape")
-    u8 = ctypes.POINTER(ctypes.c_uint8)
-    if lib.sar_lut2(a.size, _ptr(a, u8), _ptr(b, u8), _ptr(table, u8), _ptr(out, u8)) != 0:
+    if lib.sar_lut2(a.size, _ptr(a, _u8), _ptr(b, _u8), _ptr(table, _u8), _ptr(out, _u8)) != 0:
         raise ValueError("sar_lut2 refused its arguments")
     return out

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sar_common.frames import matrix_to_quat, quat_conjugate, quat_multiply
+from sar_common.frames import quat_conjugate, quat_multiply
 from sim.uav.model import GRAVITY_MS2
 
 NAN3 = (math.nan, math.nan, math.nan)
@@ -148,12 +148,9 @@ class AttitudeController:
         self.p = params
         self.inertia = np.array(inertia_kgm2, dtype=float)
 
-    def rate_setpoint(self, r: np.ndarray, r_sp: np.ndarray, yaw_rate_ff: float = 0.0) -> np.ndarray:
-        """Body rates [rad/s, FRD] that turn the attitude r (body FRD → local, 3x3) towards r_sp."""
-        return self.rate_setpoint_q(matrix_to_quat(r), matrix_to_quat(r_sp), yaw_rate_ff)
-
-    def rate_setpoint_q(self, q, q_sp, yaw_rate_ff: float = 0.0) -> np.ndarray:
-        """rate_setpoint on unit quaternions (x, y, z, w; either sign)."""
+    def rate_setpoint(self, q, q_sp, yaw_rate_ff: float = 0.0) -> np.ndarray:
+        """Body rates [rad/s, FRD] that turn the attitude q (body FRD → local, a unit quaternion
+        x, y, z, w of either sign) towards q_sp."""
         prm = self.p
         x, y, z, w = quat_multiply(quat_conjugate(q), q_sp)
         if w < 0:

@@ -61,8 +61,7 @@ class QuadrotorModel:
         self.state.q = np.array(quat_from_yaw(yaw_rad))
         self.inertia = np.array(self.params.inertia_kgm2, dtype=float)
         self._inertia = tuple(float(v) for v in self.params.inertia_kgm2)
-        self.max_torque = np.array(self.params.max_torque_nm, dtype=float)
-        self._max_torque = tuple(float(v) for v in self.params.max_torque_nm)
+        self.max_torque = tuple(float(v) for v in self.params.max_torque_nm)
         self.thrust_n = 0.0                      # actual (after motor lag)
         self.torque_nm = np.zeros(3)
         self._thrust_cmd = 0.0
@@ -84,7 +83,7 @@ class QuadrotorModel:
         self._thrust_cmd = min(max(float(thrust_n), 0.0), self.params.max_thrust_n)
         # per axis in scalars (np.clip costs ~10 us per call)
         self._torque_cmd = tuple(min(max(float(t), -m), m)
-                                 for t, m in zip(torque_nm, self._max_torque, strict=True))
+                                 for t, m in zip(torque_nm, self.max_torque, strict=True))
 
     def rotation(self) -> np.ndarray:
         """Body FLU → map."""

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from sar_common.frames import LocalFrame, quat_normalize, quat_to_euler, wrap_pi
+from sar_common.frames import LocalFrame, quat_conjugate, quat_normalize, quat_rotate, quat_to_euler, wrap_pi
 from sim.uav.model import GRAVITY_MS2
 
 _NED = LocalFrame("ned")
@@ -39,18 +39,10 @@ class SensorSuite:
 
     def accel_frd(self) -> tuple[float, float, float]:
         """Specific force R^T (a - g) in body FRD, R = the attitude body FLU → map."""
-        x, y, z, w = self._unit_q()
         a = self._model.accel_map
-        fx, fy, fz = float(a[0]), float(a[1]), float(a[2]) + GRAVITY_MS2
-        bx = (1 - 2 * (y * y + z * z)) * fx + 2 * (x * y + z * w) * fy + 2 * (x * z - y * w) * fz
-        by = 2 * (x * y - z * w) * fx + (1 - 2 * (x * x + z * z)) * fy + 2 * (y * z + x * w) * fz
-        bz = 2 * (x * z + y * w) * fx + 2 * (y * z - x * w) * fy + (1 - 2 * (x * x + y * y)) * fz
+        q = quat_normalize(self._model.state.q)
+        bx, by, bz = quat_rotate(quat_conjugate(q), (float(a[0]), float(a[1]), float(a[2]) + GRAVITY_MS2))
         return bx, -by, -bz
-
-    def _unit_q(self) -> tuple[float, float, float, float]:
-        x, y, z, w = self._model.state.q.tolist()
-        n = math.sqrt(x * x + y * y + z * z + w * w)
-        return (x / n, y / n, z / n, w / n) if n > 1e-12 else quat_normalize((x, y, z, w))  # raises
 
     def _euler_ned(self) -> tuple[float, float, float]:
         return quat_to_euler(_NED.quat_to_local(self._model.state.q))
@@ -58,7 +50,7 @@ class SensorSuite:
     def ahrs_tilt(self) -> tuple[float, float]:
         """Roll and pitch of body FRD in a z-down frame: with R (body FLU → map ENU), the bottom row
         of R_ned = R_NED_ENU R R_FLU_FRD is (-R20, R21, R22), whatever the heading."""
-        x, y, z, w = self._unit_q()
+        x, y, z, w = quat_normalize(self._model.state.q)
         r20, r21, r22 = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
         return math.atan2(r21, r22), math.asin(max(-1.0, min(1.0, r20)))
 

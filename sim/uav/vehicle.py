@@ -507,7 +507,7 @@ class SimulatedVehicle:
         if target is None:
             return self.cfg.control.mpc_thr_min * self.cfg.airframe.max_thrust_n, np.zeros(3)
         collective, q_sp, yaw_rate_ff = target
-        rate_sp = self.att_ctrl.rate_setpoint_q(self.estimator.attitude_quat, q_sp, yaw_rate_ff)
+        rate_sp = self.att_ctrl.rate_setpoint(self.estimator.attitude_quat, q_sp, yaw_rate_ff)
         self.last_rate_sp = rate_sp
         return collective, self.att_ctrl.torque(rate_sp, self.body_rates_frd())
 

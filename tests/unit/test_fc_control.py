@@ -79,7 +79,7 @@ def test_the_loops_run_at_px4s_rates():
             counts[name] += 1
             return fn(*a, **kw)
         return wrapper
-    v.att_ctrl.rate_setpoint_q = counting("rate", v.att_ctrl.rate_setpoint_q)
+    v.att_ctrl.rate_setpoint = counting("rate", v.att_ctrl.rate_setpoint)
     v.pos_ctrl.update = counting("position", v.pos_ctrl.update)
     for axis in v.estimator.axes[:1]:
         axis.predict = counting("predict", axis.predict)

@@ -42,6 +42,19 @@ struct Mat3f {
   }
 };
 
+// Calls pixel(u, v, depth, code) for every pixel of the window w, row by row (u, v: the
+// pixel's ray (u, v, 1) in the optical frame; depth and code: its entries). Branch-free pixel
+// bodies are vectorised by the compiler once this is inlined.
+template <typename Pixel>
+void for_each_pixel(const Image& im, const Window& w, Pixel&& pixel) {
+  for (int r = w.r0; r < w.r1; ++r) {
+    const float v = im.v[r];
+    float* depth = im.depth + static_cast<size_t>(r) * im.width;
+    int32_t* code = im.code + static_cast<size_t>(r) * im.width;
+    for (int c = w.c0; c < w.c1; ++c) pixel(im.u[c], v, depth[c], code[c]);
+  }
+}
+
 // RayCaster._room: exit point of each ray from the arena's inside
 void room(const Image& im, const Mat3f& m, const double* o_in, const double* size) {
   const double o[3] = {o_in[0], o_in[1], std::max(o_in[2], kFloorMinZ)};
@@ -50,43 +63,34 @@ void room(const Image& im, const Mat3f& m, const double* o_in, const double* siz
     lo[a] = static_cast<float>(-o[a]);
     hi[a] = static_cast<float>(size[a] - o[a]);
   }
-  for (int r = 0; r < im.height; ++r) {
-    const float v = im.v[r];
-    float* depth = im.depth + static_cast<size_t>(r) * im.width;
-    int32_t* code = im.code + static_cast<size_t>(r) * im.width;
-    for (int c = 0; c < im.width; ++c) {  // (branch-free, so that the compiler vectorises it)
-      const float u = im.u[c];
-      const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
-      const float i0 = 1.0f / d0, i1 = 1.0f / d1, i2 = 1.0f / d2;
-      // (no NaN: lo < 0 < hi, so never 0 * inf)
-      const float t0 = std::max(lo[0] * i0, hi[0] * i0), t1 = std::max(lo[1] * i1, hi[1] * i1),
-                  t2 = std::max(lo[2] * i2, hi[2] * i2);
-      const float best = std::min(std::min(t0, t1), t2);
-      // z wins ties, then x, then y; out through the -axis face when the component is negative:
-      // floor 1 or the open top 0, walls 2/3 (x) and 4/5 (y)
-      const int32_t fz = d2 < 0 ? 1 : 0, fx = d0 >= 0 ? 3 : 2, fy = d1 >= 0 ? 5 : 4;
-      const int32_t face = t2 <= best ? fz : (t0 <= best ? fx : fy);
-      code[c] = face;
-      depth[c] = face != 0 ? best : kInf;
-    }
-  }
+  for_each_pixel(
+      im, Window{0, im.height, 0, im.width}, [&](float u, float v, float& depth, int32_t& code) {
+        const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
+        const float i0 = 1.0f / d0, i1 = 1.0f / d1, i2 = 1.0f / d2;
+        // (no NaN: lo < 0 < hi, so never 0 * inf)
+        const float t0 = std::max(lo[0] * i0, hi[0] * i0), t1 = std::max(lo[1] * i1, hi[1] * i1),
+                    t2 = std::max(lo[2] * i2, hi[2] * i2);
+        const float best = std::min(std::min(t0, t1), t2);
+        // z wins ties, then x, then y; out through the -axis face when the component is negative:
+        // floor 1 or the open top 0, walls 2/3 (x) and 4/5 (y)
+        const int32_t fz = d2 < 0 ? 1 : 0, fx = d0 >= 0 ? 3 : 2, fy = d1 >= 0 ? 5 : 4;
+        const int32_t face = t2 <= best ? fz : (t0 <= best ? fx : fy);
+        code = face;
+        depth = face != 0 ? best : kInf;
+      });
 }
 
 // RayCaster._floor: the plane z = 0 from a camera at z >= 0
 void floor_plane(const Image& im, const Mat3f& m, const double* o) {
   const float num = static_cast<float>(-std::max(o[2], kFloorMinZ));
-  for (int r = 0; r < im.height; ++r) {
-    const float v = im.v[r];
-    float* depth = im.depth + static_cast<size_t>(r) * im.width;
-    int32_t* code = im.code + static_cast<size_t>(r) * im.width;
-    for (int c = 0; c < im.width; ++c) {
-      const float dz = m.dir(2, im.u[c], v);
-      if (dz < 0) {
-        depth[c] = num / dz;
-        code[c] = 1;
-      }
-    }
-  }
+  for_each_pixel(im, Window{0, im.height, 0, im.width},
+                 [&](float u, float v, float& depth, int32_t& code) {
+                   const float dz = m.dir(2, u, v);
+                   if (dz < 0) {
+                     depth = num / dz;
+                     code = 1;
+                   }
+                 });
 }
 
 // the pixel rectangle of [umin, umax] x [vmin, vmax], clamped to the image (the rounding of
@@ -166,33 +170,27 @@ void box(const Image& im, const double* o, const double* rot, const double* cent
     lo[a] = static_cast<float>(-half[a] - ol[a]);
     hi[a] = static_cast<float>(half[a] - ol[a]);
   }
-  for (int r = w.r0; r < w.r1; ++r) {
-    const float v = im.v[r];
-    float* depth = im.depth + static_cast<size_t>(r) * im.width;
-    int32_t* code = im.code + static_cast<size_t>(r) * im.width;
-    for (int c = w.c0; c < w.c1; ++c) {  // (branch-free, so that the compiler vectorises it)
-      const float u = im.u[c];
-      const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
-      const float i0 = 1.0f / d0, i1 = 1.0f / d1, i2 = 1.0f / d2;
-      const float a0 = lo[0] * i0, b0 = hi[0] * i0, a1 = lo[1] * i1, b1 = hi[1] * i1,
-                  a2 = lo[2] * i2, b2 = hi[2] * i2;
-      // a ray along a face's plane gives 0 * inf: numpy's NaN, never a hit
-      const int32_t nan = mask(a0 != a0) | mask(b0 != b0) | mask(a1 != a1) | mask(b1 != b1) |
-                          mask(a2 != a2) | mask(b2 != b2);
-      const float m0 = std::min(a0, b0), m1 = std::min(a1, b1), m2 = std::min(a2, b2);
-      const float tfar = std::min(std::min(std::max(a0, b0), std::max(a1, b1)), std::max(a2, b2));
-      const float tnear = std::max(std::max(m0, m1), m2);
-      const float cur = depth[c];
-      const int32_t hit = ~nan & mask(tnear <= tfar) & mask(tnear > kEps) & mask(tnear < cur);
-      // entering through the -axis face when the ray runs along +axis (normal -axis: odd code)
-      const int32_t fx = static_cast<int32_t>(d0 > 0), fy = 2 + static_cast<int32_t>(d1 > 0),
-                    fz = 4 + static_cast<int32_t>(d2 > 0);
-      const int32_t sx = mask(m0 >= tnear), sy = mask(m1 >= tnear);
-      const int32_t face = (fx & sx) | (((fy & sy) | (fz & ~sy)) & ~sx);
-      depth[c] = hit ? tnear : cur;
-      code[c] = (code[c] & ~hit) | ((base + face) & hit);
-    }
-  }
+  for_each_pixel(im, w, [&](float u, float v, float& depth, int32_t& code) {  // branch-free
+    const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
+    const float i0 = 1.0f / d0, i1 = 1.0f / d1, i2 = 1.0f / d2;
+    const float a0 = lo[0] * i0, b0 = hi[0] * i0, a1 = lo[1] * i1, b1 = hi[1] * i1, a2 = lo[2] * i2,
+                b2 = hi[2] * i2;
+    // a ray along a face's plane gives 0 * inf: numpy's NaN, never a hit
+    const int32_t nan = mask(a0 != a0) | mask(b0 != b0) | mask(a1 != a1) | mask(b1 != b1) |
+                        mask(a2 != a2) | mask(b2 != b2);
+    const float m0 = std::min(a0, b0), m1 = std::min(a1, b1), m2 = std::min(a2, b2);
+    const float tfar = std::min(std::min(std::max(a0, b0), std::max(a1, b1)), std::max(a2, b2));
+    const float tnear = std::max(std::max(m0, m1), m2);
+    const float cur = depth;
+    const int32_t hit = ~nan & mask(tnear <= tfar) & mask(tnear > kEps) & mask(tnear < cur);
+    // entering through the -axis face when the ray runs along +axis (normal -axis: odd code)
+    const int32_t fx = static_cast<int32_t>(d0 > 0), fy = 2 + static_cast<int32_t>(d1 > 0),
+                  fz = 4 + static_cast<int32_t>(d2 > 0);
+    const int32_t sx = mask(m0 >= tnear), sy = mask(m1 >= tnear);
+    const int32_t face = (fx & sx) | (((fy & sy) | (fz & ~sy)) & ~sx);
+    depth = hit ? tnear : cur;
+    code = (code & ~hit) | ((base + face) & hit);
+  });
 }
 
 // RayCaster._cull: the image rectangle a sphere can cover
@@ -231,24 +229,18 @@ void sphere(const Image& im, const Mat3f& m, const double* o, const double* cent
   const float ocf[3] = {static_cast<float>(oc[0]), static_cast<float>(oc[1]),
                         static_cast<float>(oc[2])};
   const float ccf = static_cast<float>(cc);
-  for (int r = w.r0; r < w.r1; ++r) {
-    const float v = im.v[r];
-    float* depth = im.depth + static_cast<size_t>(r) * im.width;
-    int32_t* code = im.code + static_cast<size_t>(r) * im.width;
-    for (int c = w.c0; c < w.c1; ++c) {  // (branch-free, so that the compiler vectorises it)
-      const float u = im.u[c];
-      const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
-      const float a = d0 * d0 + d1 * d1 + d2 * d2;
-      const float b = 2.0f * (d0 * ocf[0] + d1 * ocf[1] + d2 * ocf[2]);
-      const float disc = b * b - 4.0f * a * ccf;
-      // (disc < 0 is no hit, whatever t; fabs rather than max(disc, 0): GCC 12 vectorises it)
-      const float t = (-b - std::sqrt(std::fabs(disc))) / (2.0f * a);
-      const float cur = depth[c];
-      const int32_t hit = mask(disc >= 0) & mask(t > kEps) & mask(t < cur);
-      depth[c] = hit ? t : cur;
-      code[c] = (code[c] & ~hit) | (face_code & hit);
-    }
-  }
+  for_each_pixel(im, w, [&](float u, float v, float& depth, int32_t& code) {  // branch-free
+    const float d0 = m.dir(0, u, v), d1 = m.dir(1, u, v), d2 = m.dir(2, u, v);
+    const float a = d0 * d0 + d1 * d1 + d2 * d2;
+    const float b = 2.0f * (d0 * ocf[0] + d1 * ocf[1] + d2 * ocf[2]);
+    const float disc = b * b - 4.0f * a * ccf;
+    // (disc < 0 is no hit, whatever t; fabs rather than max(disc, 0): GCC 12 vectorises it)
+    const float t = (-b - std::sqrt(std::fabs(disc))) / (2.0f * a);
+    const float cur = depth;
+    const int32_t hit = mask(disc >= 0) & mask(t > kEps) & mask(t < cur);
+    depth = hit ? t : cur;
+    code = (code & ~hit) | (face_code & hit);
+  });
 }
 
 }  // namespace
