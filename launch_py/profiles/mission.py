@@ -21,9 +21,13 @@ from sar_common.simclock import CLOCK_REMAP
 
 # nodes on the simulator's coarse clock (sar_common/simclock.py): timers of a few Hz, outputs stamped
 # with their inputs' stamps or coarser than 50 ms (the Rover agent times a person's movement by the
-# estimates' stamps); the others need the fine /clock (control loops at 15-20 Hz, PIDs timed by
-# arrival, the Qualisys bridge's clock mapping, latency statistics)
-COARSE_CLOCK_NODES = ("state_estimator", "explorer", "rover_agent", "uav_costmap", "mission")
+# estimates' stamps; the C++ mapper, costmaps and planners run timers of 1-5 Hz or on request, the
+# trackers on their images' stamps); the others need the fine /clock (control loops at 15-20 Hz,
+# PIDs timed by arrival, the Qualisys bridge's clock mapping, latency statistics, rosbag's message
+# times). Every /clock costs a subscriber ~0.1 ms of CPU (a wake-up; docs/mission.md, Figures)
+COARSE_CLOCK_NODES = ("state_estimator", "explorer", "rover_agent", "uav_costmap", "mission",
+                      "mapper", "global_costmap", "local_costmap", "planner", "planner_uav1",
+                      "dp_tracker", "dp_tracker_uav1")
 
 
 def merge(groups: list[list]) -> list:
@@ -58,7 +62,8 @@ def build(a) -> list:
                                        else ["simulator"])
     nodes = merge([sim + base, *agents]) + mission_nodes(a, after=["simulator"])
     for n in nodes:
-        if n.name in COARSE_CLOCK_NODES:
+        # SLAM's 20 Hz map -> odom timer needs the fine clock when it owns that transform
+        if n.name in COARSE_CLOCK_NODES or (n.name == "slam" and a.localization_source != "slam"):
             n.remap = {**n.remap, **CLOCK_REMAP}
     return nodes
 

@@ -32,10 +32,12 @@ def test_the_slow_nodes_run_on_the_coarse_clock_and_only_they():
     from launch_py.profiles.mission import COARSE_CLOCK_NODES
     nodes = nodes_of("mission")
     coarse = {name for name, n in nodes.items() if n.remap.get("/clock") == "/clock_coarse"}
-    assert coarse == set(COARSE_CLOCK_NODES)
+    assert coarse == set(COARSE_CLOCK_NODES) | {"slam"}   # SLAM mapping only (mocap localisation)
     for name in ("rover_navigator", "mode_mux", "uav_agent", "uav_offboard", "qualisys_bridge",
                  "qualisys_data_split"):
         assert "/clock" not in nodes[name].remap, name
+    # SLAM owning map -> odom stamps it from a 20 Hz timer: the fine clock
+    assert "/clock" not in nodes_of("mission", "localization_source:=slam")["slam"].remap
 
 
 def test_mission_profile_arguments():
