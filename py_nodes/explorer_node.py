@@ -19,6 +19,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 
 from py_nodes.exploration.conversions import grid_of, planar_of_transform, pose_stamped
 from py_nodes.exploration.explorer import SCHEMA, Explorer, ExplorerConfig
+from sar_common.ros_subscribe import StreamTransformListener
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -41,7 +42,7 @@ class ExplorerNode:
         self.ex = Explorer(ExplorerConfig.from_params(vars(p)))
         self.lock = threading.Lock()
         self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
-        tf2_ros.TransformListener(self.tf)
+        self._tf_listener = StreamTransformListener(self.tf)
         self.client = actionlib.SimpleActionClient(p.move_base_action, MoveBaseAction)
         self.status_pub = rospy.Publisher(p.status_topic, ExplorationStatus, queue_size=5)
         self.complete_pub = rospy.Publisher(p.complete_topic, Bool, queue_size=1, latch=True)

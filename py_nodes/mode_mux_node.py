@@ -13,6 +13,7 @@ from std_msgs.msg import Float64MultiArray, String
 
 from py_nodes.navigation.modes import SCHEMA, RcSample, build_mux
 from sar_common.ros_publish import StreamPublisher
+from sar_common.ros_subscribe import StreamSubscriber
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -29,7 +30,7 @@ class ModeMuxNode:
         self._last_step_wall = 0.0
         self._publish_mode()
         rospy.Subscriber(p.cmd_vel_topic, Twist, self.on_cmd_vel, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1, tcp_nodelay=True)
+        StreamSubscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1)
         if p.rc_receiver:
             rospy.Subscriber(p.rc_topic, RcInput, self.on_rc, queue_size=1, tcp_nodelay=True)
         rospy.Timer(rospy.Duration(1.0 / p.watchdog_rate_hz), self.on_watchdog)

@@ -11,6 +11,7 @@ from std_msgs.msg import Float64
 
 from py_nodes.qualisys.splitter import RawBody, RoverPose, Splitter, parse_mapping
 from sar_common.ros_publish import StreamPublisher
+from sar_common.ros_subscribe import StreamSubscriber
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -109,7 +110,7 @@ def main() -> None:
 
     # 0.1 s of 100 Hz frames: rospy keeps the newest this many of what one read of the socket
     # brings, so a backlog (the process starved of CPU) is dropped instead of sent on a second late
-    rospy.Subscriber(p.frame_topic, MocapFrame, on_frame, queue_size=10, tcp_nodelay=True)
+    StreamSubscriber(p.frame_topic, MocapFrame, on_frame, queue_size=10)
     rospy.loginfo(f"qualisys_data_split: {p.frame_topic} -> "
                   + ", ".join(f"{b} ({k})" for b, k in splitter.mapping.items()))
     rospy.spin()

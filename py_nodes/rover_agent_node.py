@@ -19,6 +19,7 @@ from py_nodes.exploration.conversions import grid_of, pose_stamped
 from py_nodes.explorer_node import planar_pose
 from py_nodes.rover_agent.agent import SCHEMA, AgentConfig, Estimate, RoverAgent
 from sar_common.frames import quat_from_yaw
+from sar_common.ros_subscribe import StreamTransformListener
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -76,7 +77,7 @@ class RoverAgentNode:
         self.agent = RoverAgent(AgentConfig.from_params(vars(p)), self.ports)
         self.mode = ""
         self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
-        tf2_ros.TransformListener(self.tf)
+        self._tf_listener = StreamTransformListener(self.tf)
         self.state_pub = rospy.Publisher(p.state_topic, AgentState, queue_size=20)
         rospy.Subscriber(p.command_topic, AgentCommand, self.on_command, queue_size=10)
         rospy.Subscriber(p.dp_topic, DistressedPersonArray, self.on_own, queue_size=5)

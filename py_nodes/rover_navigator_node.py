@@ -26,6 +26,7 @@ from py_nodes.navigation.navigator import (
 )
 from sar_common.frames import quat_from_yaw, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
+from sar_common.ros_subscribe import StreamSubscriber, StreamTransformListener
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -58,7 +59,7 @@ class NavigatorNode:
         # holding the navigator's; two locks taken in opposite orders deadlock the node
         self.lock = self.server.action_server.lock
         self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        self.tf_listener = StreamTransformListener(self.tf)
         self.nav = Navigator(config_from_params(p), planner=self.plan, clear_local=self.clear_local,
                              log=self.log)
         self.v_meas = 0.0
@@ -72,7 +73,7 @@ class NavigatorNode:
         self.status_pub = rospy.Publisher(p.status_topic, NavigationStatus, queue_size=5, latch=True)
         self.planner = rospy.ServiceProxy(p.planner_service, PlanPath)
         self.clearer = rospy.ServiceProxy(p.clear_service, Empty) if p.clear_service else None
-        rospy.Subscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1, tcp_nodelay=True)
+        StreamSubscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1)
         rospy.Subscriber(p.global_costmap_topic, OccupancyGrid, self.on_global, queue_size=1)
         rospy.Subscriber(p.local_costmap_topic, OccupancyGrid, self.on_local, queue_size=1)
         rospy.Subscriber(p.simple_goal_topic, PoseStamped, self.on_simple_goal, queue_size=1)

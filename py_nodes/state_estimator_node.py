@@ -15,6 +15,7 @@ from tf2_msgs.msg import TFMessage
 from py_nodes.estimation.fusion import SCHEMA, Estimator, EstimatorConfig, Output, StampOrder
 from sar_common.frames import quat_from_yaw, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
+from sar_common.ros_subscribe import StreamSubscriber
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -69,10 +70,10 @@ class StateEstimatorNode:
         # ~0.1 s of each stream (50 Hz odometry, 100 Hz IMU and mocap): rospy keeps the newest this
         # many of what one read of the socket brings, so a backlog (a process starved of CPU) is
         # dropped at once instead of being fused a second late, and replayed
-        rospy.Subscriber(p.odom_topic, Odometry, self.on_odom, queue_size=5, tcp_nodelay=True)
-        rospy.Subscriber(p.imu_topic, Imu, self.on_imu, queue_size=10, tcp_nodelay=True)
+        StreamSubscriber(p.odom_topic, Odometry, self.on_odom, queue_size=5)
+        StreamSubscriber(p.imu_topic, Imu, self.on_imu, queue_size=10)
         if mocap:
-            rospy.Subscriber(p.mocap_topic, Odometry, self.on_mocap, queue_size=10, tcp_nodelay=True)
+            StreamSubscriber(p.mocap_topic, Odometry, self.on_mocap, queue_size=10)
         rospy.loginfo(f"state_estimator: {p.odom_topic} + {p.imu_topic}"
                       + (f" + {p.mocap_topic}" if mocap else "")
                       + f"; map -> odom owned by {p.localization_source}")

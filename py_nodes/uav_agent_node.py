@@ -36,6 +36,7 @@ from py_nodes.uav_nav.search import fov_from_intrinsics
 from py_nodes.uav_nav.tasks import Estimate, Nav, Pose, collect_task, deliver_task, land_task, nav_config
 from sar_common.frames import yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
+from sar_common.ros_subscribe import StreamSubscriber, StreamTransformListener
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -71,7 +72,7 @@ class RosIo:
         self.validity = Validity(no_fly, forbidden, None, p.max_cost)
         self.lock = threading.Lock()
         self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
-        self._tf_listener = tf2_ros.TransformListener(self.tf)
+        self._tf_listener = StreamTransformListener(self.tf)
         self.dp: dict[str, dict[str, Estimate]] = {"uav": {}, "rover": {}}
         self.ways = PersonWays(p.way_spacing_m)
         self.rover: tuple[float, float, float, float] | None = None   # x, y, z, stamp
@@ -85,7 +86,7 @@ class RosIo:
         self.land_srv = rospy.ServiceProxy(p.offboard_land_service, Land)
         self.supply_srv = rospy.ServiceProxy(p.supply_service, SupplySignal)
         rospy.Subscriber(p.costmap_topic, OccupancyGrid, self.on_costmap, queue_size=1)
-        rospy.Subscriber(p.rover_odom_topic, Odometry, self.on_rover, queue_size=5, tcp_nodelay=True)
+        StreamSubscriber(p.rover_odom_topic, Odometry, self.on_rover, queue_size=5)
         rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.supply_point_topic, PointStamped, self.on_supply_point, queue_size=1)
         rospy.Subscriber(p.fc_state_topic, FlightControllerState, self.on_fc, queue_size=5)

@@ -26,6 +26,7 @@ from py_nodes.uav.nofly import Bounds, MapError, NoFlyMap
 from py_nodes.uav.offboard import OffboardConfig, OffboardCore, Telemetry
 from sar_common.frames import LocalFrame, quat_from_yaw, quat_multiply, quat_rotate, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
+from sar_common.ros_subscribe import StreamSubscriber, StreamTransformListener
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -76,7 +77,7 @@ class OffboardNode:
         self.mocap_lock = threading.Lock()
         self.forwarded = 0
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(5.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_listener = StreamTransformListener(self.tf_buffer)
         self.tf_pub = StreamPublisher("/tf", TFMessage)   # high-rate streams: sar_common/ros_publish.py
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self.odom_pub = StreamPublisher(p.odom_topic, Odometry)
@@ -85,7 +86,7 @@ class OffboardNode:
         self.publish_static_tf()
         rospy.Subscriber(p.pose_topic, PoseStamped, self.on_pose, queue_size=5)
         rospy.Subscriber(p.twist_topic, TwistStamped, self.on_twist, queue_size=5)
-        rospy.Subscriber(p.mocap_topic, VisualOdometry, self.on_mocap, queue_size=20, tcp_nodelay=True)
+        StreamSubscriber(p.mocap_topic, VisualOdometry, self.on_mocap, queue_size=20)
         rospy.Service(p.takeoff_service, TakeOff, self.srv_takeoff)
         rospy.Service(p.land_service, Land, self.srv_land)
         rospy.Service(p.supply_service, SupplySignal, self.srv_supply)

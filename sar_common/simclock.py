@@ -19,10 +19,7 @@ top of the ~80 us a wake-up costs at all (the 2-core machine, 130 Hz: `./sar ben
 """
 from __future__ import annotations
 
-import socket
 import struct
-import threading
-import time
 
 COARSE_CLOCK = "/clock_coarse"
 CLOCK_REMAP = {"/clock": COARSE_CLOCK}
@@ -41,137 +38,27 @@ def drop_clock_subscription() -> None:
         _stream.stop()
 
 
-class ClockStream(threading.Thread):
-    """Receives a rosgraph_msgs/Clock topic over TCPROS and hands each read's newest time to
-    `set_time` (rospy's `_set_rostime`), in place of rospy's subscription to it.
+class ClockStream:
+    """Receives a rosgraph_msgs/Clock topic through a sar_common.ros_subscribe.TopicStream (one recv
+    and one unpack a message) and hands each read's newest time to `set_time` (rospy's
+    `_set_rostime`), in place of rospy's subscription to it. When the publisher goes (a restarted
+    simulator) the time stays where it was until the next one."""
 
-    It registers with the master as the node's subscriber of `topic` (so rostopic and the master see
-    it), connects to the publisher the master names (the simulator: one), and reads the 8-byte
-    messages straight off the socket: one recv and one unpack per arrival; several messages in one
-    read (a backlog) set the time once, to the newest, as rospy's queue_size=1 would. When the
-    publisher goes (a restarted simulator) it asks the master again every `retry_s` of wall time;
-    the time stays where it was meanwhile."""
-
-    def __init__(self, topic: str, set_time, retry_s: float = 0.2):
+    def __init__(self, topic: str, set_time):
         from rosgraph_msgs.msg import Clock
-        super().__init__(name=f"{topic} (ClockStream)", daemon=True)
-        self.md5, self.type = Clock._md5sum, Clock._type
-        self.topic, self.set_time, self.retry_s = topic, set_time, retry_s
-        self.connected = threading.Event()   # to a publisher, after its handshake
-        self._sock: socket.socket | None = None
-        self._done = False
-        self._registered = False
-        self._warned: set[str] = set()
+        from rospy.rostime import Time
+
+        from sar_common.ros_subscribe import TopicStream
+        unpack = struct.Struct("<II").unpack
+
+        class _Stream(TopicStream):
+            def deliver(self, payloads: list[bytes]) -> None:
+                set_time(Time(*unpack(payloads[-1])))
+        self._stream = _Stream(topic, Clock, queue_size=1)
+        self.topic, self.connected = self._stream.topic, self._stream.connected
 
     def stop(self) -> None:
-        self._done = True
-        sock = self._sock
-        if sock is not None:
-            try:
-                sock.shutdown(socket.SHUT_RDWR)
-            except OSError:
-                pass
-        if self._registered:
-            self._registered = False
-            try:
-                self._master().unregisterSubscriber(self._caller_id(), self.topic, self._node_uri())
-            except Exception:   # noqa: BLE001 (the master may be gone at shutdown)
-                pass
-
-    @staticmethod
-    def _caller_id() -> str:
-        import rospy
-        return rospy.get_caller_id()
-
-    @staticmethod
-    def _node_uri() -> str:
-        import rospy.core
-        return rospy.core.get_node_uri()
-
-    @staticmethod
-    def _master():
-        import rosgraph
-        import rospy.core
-        return rospy.core.xmlrpcapi(rosgraph.get_master_uri())
-
-    def _publishers(self) -> list[str]:
-        code, _msg, uris = self._master().registerSubscriber(self._caller_id(), self.topic, self.type,
-                                                             self._node_uri())
-        self._registered = True
-        return list(uris) if code == 1 else []
-
-    def _connect(self, pub_uri: str) -> tuple[socket.socket, bytes] | None:
-        import io
-        import xmlrpc.client
-
-        import rosgraph.network as net
-        code, _msg, proto = xmlrpc.client.ServerProxy(pub_uri).requestTopic(self._caller_id(), self.topic,
-                                                                           [["TCPROS"]])
-        if code != 1 or not proto or proto[0] != "TCPROS":
-            return None
-        sock = socket.create_connection((proto[1], int(proto[2])), timeout=5.0)
-        try:
-            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-            net.write_ros_handshake_header(sock, {"callerid": self._caller_id(), "topic": self.topic,
-                                                  "md5sum": self.md5, "type": self.type, "tcp_nodelay": "1"})
-            b = io.BytesIO()
-            header = net.read_ros_handshake_header(sock, b, 65536)
-            if "error" in header or header.get("md5sum", self.md5) not in (self.md5, "*"):
-                raise OSError(header.get("error", "md5sum mismatch"))
-            sock.settimeout(None)
-            return sock, b.getvalue()
-        except BaseException:
-            sock.close()
-            raise
-
-    def run(self) -> None:
-        from rospy.rostime import Time
-        while not self._done:
-            try:
-                for uri in self._publishers():
-                    got = self._connect(uri)
-                    if got is not None and not self._done:
-                        self._sock, pending = got
-                        self.connected.set()
-                        self._stream(self._sock, pending, Time)
-                        break
-            except Exception as err:   # noqa: BLE001 (a master or publisher going away: ask again)
-                self._warn_once(err)
-            finally:
-                self.connected.clear()
-                if self._sock is not None:
-                    self._sock.close()
-                    self._sock = None
-            if not self._done:
-                time.sleep(self.retry_s)
-
-    def _warn_once(self, err: Exception) -> None:
-        if isinstance(err, (ConnectionError, socket.timeout)) or self._done:
-            return   # a publisher that went away or is not up yet
-        text = f"{type(err).__name__}: {err}"
-        if text not in self._warned:
-            self._warned.add(text)
-            import rospy
-            rospy.logwarn(f"{self.topic}: {text}; trying again every {self.retry_s} s")
-
-    def _stream(self, sock: socket.socket, pending: bytes, time_type) -> None:
-        buf = bytearray(pending)
-        unpack = struct.Struct("<III").unpack_from   # length (8), secs, nsecs
-        while not self._done:
-            newest, pos, n = None, 0, len(buf)
-            while n - pos >= 12:
-                length, secs, nsecs = unpack(buf, pos)
-                if length != 8:
-                    raise OSError(f"{self.topic}: a message of {length} bytes, not a Clock")
-                newest, pos = (secs, nsecs), pos + 12
-            if pos:
-                del buf[:pos]
-            if newest is not None:
-                self.set_time(time_type(*newest))
-            data = sock.recv(65536)
-            if not data:
-                return
-            buf += data
+        self._stream.unregister()
 
 
 _stream: ClockStream | None = None   # this process's, once lean_sim_time started it
@@ -251,8 +138,6 @@ def lean_sim_time() -> None:
         sub.unregister()
         simtime._clock_sub = None
         _stream = ClockStream(topic, set_rostime)
-        _stream.start()
-        rospy.on_shutdown(_stream.stop)
 
 
 def init_node(name: str, **kwargs) -> None:

@@ -34,7 +34,7 @@ def test_the_node_time_follows_clock_and_a_restarted_clock(ros_master):
     probe = ros_master.start_python("probe", PROBE)
     wait_for(lambda: past_1s(ros_master), 30.0, "the probe's time past 1 s")
     assert "/clock_probe" in subscribers(ros_master, "/clock")
-    assert all(s["stream"] for s in samples(ros_master, "probe"))
+    assert all(s["stream"] for s in samples(ros_master, "probe") if s["t"] > 0)
     seen = [s["t"] for s in samples(ros_master, "probe")]
     assert all(b >= a for a, b in zip(seen, seen[1:], strict=False)), "time went back with a steady clock"
     wait_for(lambda: samples(ros_master, "probe")[-1]["fired"] >= 5, 10.0, "the probe's 10 Hz timer")

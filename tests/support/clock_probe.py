@@ -1,6 +1,6 @@
 """Test support: a node started as every node of the project is (sar_common.simclock.init_node),
 printing its ROS time, how often a 10 Hz rospy.Timer fired and whether its /clock comes through
-sar_common.simclock.ClockStream (rospy's subscriber dropped), as one JSON line every 50 ms of
+sar_common.simclock.ClockStream's connection (rospy's subscriber dropped), as one JSON line every 50 ms of
 wall time."""
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ def main() -> None:
         fired[0] += 1
     rospy.Timer(rospy.Duration(0.1), tick, reset=True)   # reset: on across a clock gone back
     while not rospy.is_shutdown():
-        stream = any(t.name.endswith("(ClockStream)") for t in threading.enumerate())
+        stream = any(t.name.endswith(" (stream)") and "clock" in t.name for t in threading.enumerate())
         line = {"t": rospy.get_rostime().to_sec(), "fired": fired[0], "stream": stream}
         print(json.dumps(line), flush=True)
         time.sleep(0.05)

@@ -1,0 +1,56 @@
+"""sar_common.ros_subscribe: StreamSubscriber receives from every publisher of its topic (those
+there before it and those that come later, as the master tells), the messages whole and in order,
+is listed by the master and leaves it with the node; StreamTransformListener fills a tf2 buffer."""
+import json
+
+from tests.support.procs import REPO, stop_process, wait_for
+
+PROBE = REPO / "tests" / "support" / "stream_probe.py"
+SOURCE = REPO / "tests" / "support" / "stream_source.py"
+
+
+def lines(master, key: str) -> list:
+    out = []
+    for line in master.procs.log("probe").splitlines():
+        if line.startswith("{"):
+            d = json.loads(line)
+            if key in d:
+                out.append(d[key])
+    return out
+
+
+def counts(master, name: str) -> list[int]:
+    return [int(d.split()[1]) for d in lines(master, "data") if d.split()[0] == name]
+
+
+def subscribers(master, topic: str) -> list[str]:
+    _pubs, subs, _srvs = master.master().getSystemState()
+    return next((nodes for t, nodes in subs if t == topic), [])
+
+
+def test_stream_subscriber_follows_the_publishers(ros_master):
+    a = ros_master.start_python("a", SOURCE, "a")
+    wait_for(lambda: ros_master.topic_advertised("/chatter"), 30.0, "/chatter")
+    probe = ros_master.start_python("probe", PROBE, "a", "b")
+    wait_for(lambda: len(counts(ros_master, "a")) >= 20, 30.0, "20 messages of a")
+    assert "/stream_probe" in subscribers(ros_master, "/chatter")
+    assert "/stream_probe" in subscribers(ros_master, "/tf")
+    # whole and in order: consecutive counts, none repeated (20 Hz, nothing to drop)
+    ka = counts(ros_master, "a")
+    assert ka == list(range(ka[0], ka[0] + len(ka)))
+    wait_for(lambda: any(d["a"] for d in lines(ros_master, "tf")), 10.0, "map -> a in the buffer")
+
+    ros_master.start_python("b", SOURCE, "b")   # a publisher after the subscription: the master's update
+    wait_for(lambda: len(counts(ros_master, "b")) >= 20, 30.0, "20 messages of b")
+    wait_for(lambda: any(d["b"] for d in lines(ros_master, "tf")), 10.0, "map -> b in the buffer")
+    kb = counts(ros_master, "b")
+    assert kb == list(range(kb[0], kb[0] + len(kb)))
+
+    stop_process(a)   # a publisher leaving: the other goes on
+    n_a, n_b = len(counts(ros_master, "a")), len(counts(ros_master, "b"))
+    wait_for(lambda: len(counts(ros_master, "b")) >= n_b + 20, 30.0, "b after a left")
+    assert len(counts(ros_master, "a")) <= n_a + 1
+
+    stop_process(probe)
+    wait_for(lambda: "/stream_probe" not in subscribers(ros_master, "/chatter"), 10.0,
+             "the subscription gone with the node")
