@@ -25,6 +25,10 @@ import time
 import xmlrpc.client
 
 _LENGTH = struct.Struct("<I")
+
+
+class HandshakeRefused(OSError):
+    """A publisher refused the connection or publishes another type: not tried again."""
 _streams: dict[str, list[TopicStream]] = {}   # resolved topic -> this process's streams
 _streams_lock = threading.Lock()
 _hooked = False
@@ -162,6 +166,9 @@ class TopicStream:
                             if not self._socks:
                                 self.connected.clear()
                         sock.close()
+            except HandshakeRefused as err:   # another type: the same again at every try
+                self._warn_once(err)
+                return
             except Exception as err:   # noqa: BLE001 (a publisher going away: the master will say)
                 self._warn_once(err)
             if self._wanted(uri):
@@ -182,9 +189,9 @@ class TopicStream:
             b = io.BytesIO()
             header = net.read_ros_handshake_header(sock, b, 65536)
             if "error" in header:
-                raise OSError(f"{uri}: {header['error']}")
+                raise HandshakeRefused(f"{uri}: {header['error']}")
             if header.get("md5sum", md5) not in (md5, "*"):
-                raise OSError(f"{uri}: publishes {header.get('type')} ({header.get('md5sum')}), "
+                raise HandshakeRefused(f"{uri}: publishes {header.get('type')} ({header.get('md5sum')}), "
                               f"not {self.msg_class._type} ({md5})")
             sock.settimeout(None)
             return sock, b.getvalue()
@@ -220,7 +227,9 @@ class TopicStream:
         if text not in self._warned:
             self._warned.add(text)
             import rospy
-            rospy.logwarn(f"{self.topic}: {text}; trying again every {self.retry_s} s")
+            again = ("not tried again" if isinstance(err, HandshakeRefused)
+                     else f"trying again every {self.retry_s} s")
+            rospy.logwarn(f"{self.topic}: {text}; {again}")
 
 
 class StreamSubscriber(TopicStream):

@@ -2,6 +2,7 @@
 there before it and those that come later, as the master tells), the messages whole and in order,
 is listed by the master and leaves it with the node; StreamTransformListener fills a tf2 buffer."""
 import json
+import time
 
 from tests.support.procs import REPO, stop_process, wait_for
 
@@ -54,3 +55,19 @@ def test_stream_subscriber_follows_the_publishers(ros_master):
     stop_process(probe)
     wait_for(lambda: "/stream_probe" not in subscribers(ros_master, "/chatter"), 10.0,
              "the subscription gone with the node")
+
+
+def test_a_publisher_of_another_type_is_reported_and_the_others_go_on(ros_master):
+    ros_master.start_python("a", SOURCE, "a")
+    # a second /tf publisher of the wrong type (std_msgs/String): rospy's master accepts it
+    ros_master.procs.start("wrong", ["rostopic", "pub", "-r", "10", "/tf", "std_msgs/String", "data: x"],
+                           env=ros_master.env())
+    wait_for(lambda: ros_master.topic_advertised("/tf"), 30.0, "/tf")
+    ros_master.start_python("probe", PROBE, "a")
+    warning = "topic types do not match: [tf2_msgs/TFMessage] vs. [std_msgs/String]; not tried again"
+    wait_for(lambda: warning in ros_master.procs.log("probe"), 30.0,
+             "the probe's warning about the publisher of another type")
+    wait_for(lambda: any(d["a"] for d in lines(ros_master, "tf")), 20.0, "map -> a in the buffer")
+    time.sleep(1.0)
+    assert ros_master.procs.log("probe").count("topic types do not match") == 1   # once: no retries
+    assert ros_master.procs.log("wrong").count("topic types do not match") == 1
