@@ -1,5 +1,5 @@
 """Subscription without rospy's receive path, for the nodes' high-rate streams (`StreamSubscriber`)
-and sim time (`sar_common.simclock.ClockStream`).
+and sim time (`sar_common.simclock.clock_stream`).
 
 rospy receives each message through a generic path (its receive loop's buffers, the handshake's
 checks, deserialisation into a queue, statistics, the subscriber's locks and callback dispatch):
@@ -58,24 +58,21 @@ class TopicStream:
     """The TCPROS subscription of one topic, without a message class's work: `deliver(payloads)`
     gets each read's newest `queue_size` serialised messages (bytes) on the connection's thread."""
 
-    def __init__(self, topic: str, msg_class, queue_size: int = 1, retry_s: float = 0.2):
+    def __init__(self, topic: str, msg_class, deliver, queue_size: int = 1, retry_s: float = 0.2):
         import rospy
         self.topic = rospy.names.resolve_name(topic)
-        self.msg_class, self.queue_size, self.retry_s = msg_class, max(1, int(queue_size)), retry_s
+        self.msg_class, self.deliver = msg_class, deliver
+        self.queue_size, self.retry_s = max(1, int(queue_size)), retry_s
         self._uris: set[str] = set()
         self._socks: dict[str, socket.socket] = {}
         self._lock = threading.Lock()
         self._done = False
         self._warned: set[str] = set()
-        self.connected = threading.Event()   # to at least one publisher, after its handshake
         _hook_publisher_updates()
         with _streams_lock:
             _streams.setdefault(self.topic, []).append(self)
         rospy.on_shutdown(self.unregister)
         threading.Thread(target=self._register, name=f"{self.topic} (register)", daemon=True).start()
-
-    def deliver(self, payloads: list[bytes]) -> None:
-        raise NotImplementedError
 
     # the master and the publishers ----------------------------------------------------------
     @staticmethod
@@ -158,13 +155,10 @@ class TopicStream:
                         self._socks[uri] = sock
                     try:
                         if self._wanted(uri):
-                            self.connected.set()
                             self._stream(sock, pending)
                     finally:
                         with self._lock:
                             self._socks.pop(uri, None)
-                            if not self._socks:
-                                self.connected.clear()
                         sock.close()
             except HandshakeRefused as err:   # another type: the same again at every try
                 self._warn_once(err)
@@ -236,11 +230,11 @@ class StreamSubscriber(TopicStream):
     """rospy.Subscriber(topic, msg_class, callback, queue_size) for a high-rate stream: `callback(msg)`
     on the connection's thread, for each read's newest `queue_size` messages."""
 
-    def __init__(self, topic: str, msg_class, callback, queue_size: int = 1, retry_s: float = 0.2):
+    def __init__(self, topic: str, msg_class, callback, queue_size: int = 1):
         self.callback = callback
-        super().__init__(topic, msg_class, queue_size, retry_s)
+        super().__init__(topic, msg_class, self._deserialise, queue_size)
 
-    def deliver(self, payloads: list[bytes]) -> None:
+    def _deserialise(self, payloads: list[bytes]) -> None:
         for data in payloads:
             msg = self.msg_class()
             msg.deserialize(data)

@@ -13,9 +13,9 @@ one coarse period (50 ms). Without sim time (the real robots) nothing changes.
 Every Python node starts with `init_node` (rospy.init_node, then `lean_sim_time()`): rospy wakes
 every thread sleeping in ROS time (each rospy.Timer, each Rate.sleep) on every /clock; with it
 they are woken only when the clock reaches the earliest of their deadlines, and /clock arrives through
-a receiver of its own (ClockStream) instead of rospy's generic subscriber: rospy's receive path (its
+a receiver of its own (`clock_stream`) instead of rospy's generic subscriber: rospy's receive path (its
 buffers, deserialisation, message queue and callback dispatch) cost ~90 us of Python per message on
-top of the ~80 us a wake-up costs at all (the 2-core machine, 130 Hz: `./sar bench node_overhead`).
+top of the ~80 us a wake-up costs at all (the 2-core machine, an idle node at 130 Hz, `perf stat`).
 """
 from __future__ import annotations
 
@@ -25,43 +25,43 @@ COARSE_CLOCK = "/clock_coarse"
 CLOCK_REMAP = {"/clock": COARSE_CLOCK}
 
 
-def drop_clock_subscription() -> None:
-    """For a process that needs no ROS time at all (the launcher, the simulator, which is the
-    clock): drops the /clock subscription rospy.init_node made under /use_sim_time. Its ROS time
-    then stays where it was (0 before the first /clock)."""
+def _take_clock_subscription() -> str | None:
+    """Unregisters the /clock subscription rospy.init_node made under /use_sim_time and returns its
+    topic (/clock, or what it is remapped to); None without one."""
     from rospy.impl import simtime
     sub = getattr(simtime, "_clock_sub", None)   # set by rospy.init_node only with /use_sim_time
-    if sub is not None:
-        sub.unregister()
-        simtime._clock_sub = None
+    if sub is None:
+        return None
+    topic = sub.resolved_name   # read first: unregister() clears it
+    sub.unregister()
+    simtime._clock_sub = None
+    return topic
+
+
+def drop_clock_subscription() -> None:
+    """For a process that needs no ROS time at all (the launcher, the simulator, which is the
+    clock): drops the /clock subscription rospy.init_node made under /use_sim_time (or the
+    clock_stream lean_sim_time put in its place). Its ROS time then stays where it was (0 before
+    the first /clock)."""
+    _take_clock_subscription()
     if _stream is not None:
-        _stream.stop()
+        _stream.unregister()
 
 
-class ClockStream:
-    """Receives a rosgraph_msgs/Clock topic through a sar_common.ros_subscribe.TopicStream (one recv
-    and one unpack a message) and hands each read's newest time to `set_time` (rospy's
-    `_set_rostime`), in place of rospy's subscription to it. When the publisher goes (a restarted
-    simulator) the time stays where it was until the next one."""
+def clock_stream(topic: str, set_time):
+    """A sar_common.ros_subscribe.TopicStream of a rosgraph_msgs/Clock topic (one recv and one
+    unpack a message) handing each read's newest time to `set_time` (rospy's `_set_rostime`), in
+    place of rospy's subscription to it. When the publisher goes (a restarted simulator) the time
+    stays where it was until the next one."""
+    from rosgraph_msgs.msg import Clock
+    from rospy.rostime import Time
 
-    def __init__(self, topic: str, set_time):
-        from rosgraph_msgs.msg import Clock
-        from rospy.rostime import Time
-
-        from sar_common.ros_subscribe import TopicStream
-        unpack = struct.Struct("<II").unpack
-
-        class _Stream(TopicStream):
-            def deliver(self, payloads: list[bytes]) -> None:
-                set_time(Time(*unpack(payloads[-1])))
-        self._stream = _Stream(topic, Clock, queue_size=1)
-        self.topic, self.connected = self._stream.topic, self._stream.connected
-
-    def stop(self) -> None:
-        self._stream.unregister()
+    from sar_common.ros_subscribe import TopicStream
+    unpack = struct.Struct("<II").unpack
+    return TopicStream(topic, Clock, lambda payloads: set_time(Time(*unpack(payloads[-1]))), queue_size=1)
 
 
-_stream: ClockStream | None = None   # this process's, once lean_sim_time started it
+_stream = None   # this process's clock_stream, once lean_sim_time started it
 
 
 _lean = False   # lean_sim_time installed in this process
@@ -131,13 +131,10 @@ def lean_sim_time() -> None:
     simtime._set_rostime = set_rostime   # what the /clock subscription's callback calls
     rospy.timer.sleep = sleep            # Rate.sleep and so rospy.Timer
     rospy.sleep = sleep
-    sub = getattr(simtime, "_clock_sub", None)   # rospy.init_node's, under /use_sim_time
-    if sub is not None:
+    topic = _take_clock_subscription()   # rospy.init_node's, under /use_sim_time
+    if topic is not None:
         global _stream
-        topic = sub.resolved_name   # /clock, or what it is remapped to
-        sub.unregister()
-        simtime._clock_sub = None
-        _stream = ClockStream(topic, set_rostime)
+        _stream = clock_stream(topic, set_rostime)
 
 
 def init_node(name: str, **kwargs) -> None:

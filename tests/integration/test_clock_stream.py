@@ -1,4 +1,4 @@
-"""sar_common.simclock.ClockStream: a node's /clock through the project's own receiver (started by
+"""sar_common.simclock.clock_stream: a node's /clock through the project's own receiver (started by
 init_node under /use_sim_time) instead of rospy's subscriber: the node's time follows the clock, the
 master lists the subscription and drops it when the node ends, a remap moves it, a clock restarted
 from 0 (a new simulator) is followed back, and ROS timers keep firing."""

@@ -1,6 +1,6 @@
 """Test support: a node started as every node of the project is (sar_common.simclock.init_node),
 printing its ROS time, how often a 10 Hz rospy.Timer fired and whether its /clock comes through
-sar_common.simclock.ClockStream's connection (rospy's subscriber dropped), as one JSON line every 50 ms of
+sar_common.simclock.clock_stream's connection (rospy's subscriber dropped), as one JSON line every 50 ms of
 wall time."""
 from __future__ import annotations
 
