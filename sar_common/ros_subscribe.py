@@ -14,6 +14,13 @@ the newest `queue_size` (rospy's queue semantics: a backlog is dropped, not deli
 
 The messages are rospy's: `StreamSubscriber(topic, msg_class, callback)` deserialises each with
 the generated class and calls `callback(msg)` on the connection's thread, as rospy.Subscriber does.
+
+On demand (`poll_s`): a stream that is only read when its newest state is wanted — /tf into a
+tf2 buffer that a node looks up at 1-10 Hz while the transforms arrive at ~80 Hz — need not wake
+for every message. The kernel keeps the bytes in the socket; `drain()` reads what is there and
+hands it on, on the caller's thread, and each connection's thread does so every `poll_s` so the
+socket never fills. `StreamTransformListener` drains before every lookup of its buffer: a lookup
+sees what it would have seen with a wake-up per message.
 """
 from __future__ import annotations
 
@@ -25,10 +32,22 @@ import time
 import xmlrpc.client
 
 _LENGTH = struct.Struct("<I")
+_DONTWAIT = socket.MSG_DONTWAIT
 
 
 class HandshakeRefused(OSError):
     """A publisher refused the connection or publishes another type: not tried again."""
+
+
+class _Conn:
+    """One publisher's connection: its socket and the bytes read that do not make a message yet."""
+
+    __slots__ = ("sock", "buf", "lock")
+
+    def __init__(self, sock: socket.socket, pending: bytes):
+        self.sock, self.buf, self.lock = sock, bytearray(pending), threading.Lock()
+
+
 _streams: dict[str, list[TopicStream]] = {}   # resolved topic -> this process's streams
 _streams_lock = threading.Lock()
 _hooked = False
@@ -56,15 +75,19 @@ def _hook_publisher_updates() -> None:
 
 class TopicStream:
     """The TCPROS subscription of one topic, without a message class's work: `deliver(payloads)`
-    gets each read's newest `queue_size` serialised messages (bytes) on the connection's thread."""
+    gets each read's newest `queue_size` serialised messages (bytes) on the connection's thread, or
+    with `poll_s` on demand: on `drain()`'s caller's thread, and every `poll_s` on the
+    connection's."""
 
-    def __init__(self, topic: str, msg_class, deliver, queue_size: int = 1, retry_s: float = 0.2):
+    def __init__(self, topic: str, msg_class, deliver, queue_size: int = 1, retry_s: float = 0.2,
+                 poll_s: float | None = None):
         import rospy
         self.topic = rospy.names.resolve_name(topic)
         self.msg_class, self.deliver = msg_class, deliver
         self.queue_size, self.retry_s = max(1, int(queue_size)), retry_s
+        self.poll_s = poll_s
         self._uris: set[str] = set()
-        self._socks: dict[str, socket.socket] = {}
+        self._conns: dict[str, _Conn] = {}
         self._lock = threading.Lock()
         self._done = False
         self._warned: set[str] = set()
@@ -108,7 +131,7 @@ class TopicStream:
                 _streams[self.topic].remove(self)
         with self._lock:
             self._uris.clear()
-            socks = list(self._socks.values())
+            socks = [c.sock for c in self._conns.values()]
         for s in socks:
             try:
                 s.shutdown(socket.SHUT_RDWR)
@@ -128,7 +151,7 @@ class TopicStream:
             if self._done:
                 return
             start = new - self._uris
-            gone = [self._socks[u] for u in self._uris - new if u in self._socks]
+            gone = [self._conns[u].sock for u in self._uris - new if u in self._conns]
             self._uris = new
         for s in gone:
             try:
@@ -150,16 +173,16 @@ class TopicStream:
             try:
                 got = self._connect(uri)
                 if got is not None:
-                    sock, pending = got
+                    conn = _Conn(*got)
                     with self._lock:
-                        self._socks[uri] = sock
+                        self._conns[uri] = conn
                     try:
                         if self._wanted(uri):
-                            self._stream(sock, pending)
+                            (self._stream if self.poll_s is None else self._poll)(conn)
                     finally:
                         with self._lock:
-                            self._socks.pop(uri, None)
-                        sock.close()
+                            self._conns.pop(uri, None)
+                        conn.sock.close()
             except HandshakeRefused as err:   # another type: the same again at every try
                 self._warn_once(err)
                 return
@@ -193,26 +216,62 @@ class TopicStream:
             sock.close()
             raise
 
-    def _stream(self, sock: socket.socket, pending: bytes) -> None:
-        buf = bytearray(pending)
-        unpack, q = _LENGTH.unpack_from, self.queue_size
+    def _deliver_whole(self, buf: bytearray) -> None:
+        """Hands on the newest `queue_size` of the whole messages at the start of `buf`, and
+        leaves the rest there."""
+        payloads, pos, n, unpack = [], 0, len(buf), _LENGTH.unpack_from
+        while n - pos >= 4:
+            (length,) = unpack(buf, pos)
+            end = pos + 4 + length
+            if end > n:
+                break
+            payloads.append(bytes(buf[pos + 4:end]))
+            pos = end
+        if pos:
+            del buf[:pos]
+        if payloads:
+            self.deliver(payloads[-self.queue_size:])
+
+    def _stream(self, conn: _Conn) -> None:
+        """Reads as the bytes arrive."""
         while not self._done:
-            payloads, pos, n = [], 0, len(buf)
-            while n - pos >= 4:
-                (length,) = unpack(buf, pos)
-                end = pos + 4 + length
-                if end > n:
-                    break
-                payloads.append(bytes(buf[pos + 4:end]))
-                pos = end
-            if pos:
-                del buf[:pos]
-            if payloads:
-                self.deliver(payloads[-q:])
-            data = sock.recv(65536)
+            self._deliver_whole(conn.buf)
+            data = conn.sock.recv(65536)
             if not data:
                 return
-            buf += data
+            conn.buf += data
+
+    def _read_available(self, conn: _Conn) -> bool:
+        """Reads what the socket holds and hands it on; False when the publisher closed it."""
+        with conn.lock:
+            while True:
+                try:
+                    data = conn.sock.recv(65536, _DONTWAIT)
+                except BlockingIOError:
+                    break
+                if not data:
+                    return False
+                conn.buf += data
+            self._deliver_whole(conn.buf)
+        return True
+
+    def _poll(self, conn: _Conn) -> None:
+        """On demand: reads every `poll_s` (and on `drain()`) what has arrived."""
+        while not self._done and self._read_available(conn):
+            time.sleep(self.poll_s)
+
+    def drain(self) -> None:
+        """Hands on, on this thread, what the publishers have sent and was not handed on yet (a
+        stream read on demand; one read as the bytes arrive has nothing waiting)."""
+        if self.poll_s is None:
+            return
+        with self._lock:
+            conns = list(self._conns.values())
+        for conn in conns:
+            try:
+                self._read_available(conn)
+            except OSError:   # the connection's own thread sees it too, and reconnects
+                pass
 
     def _warn_once(self, err: Exception) -> None:
         if isinstance(err, (ConnectionError, socket.timeout)) or self._done:
@@ -228,11 +287,12 @@ class TopicStream:
 
 class StreamSubscriber(TopicStream):
     """rospy.Subscriber(topic, msg_class, callback, queue_size) for a high-rate stream: `callback(msg)`
-    on the connection's thread, for each read's newest `queue_size` messages."""
+    on the connection's thread, for each read's newest `queue_size` messages (with `poll_s`, on
+    demand: TopicStream)."""
 
-    def __init__(self, topic: str, msg_class, callback, queue_size: int = 1):
+    def __init__(self, topic: str, msg_class, callback, queue_size: int = 1, poll_s: float | None = None):
         self.callback = callback
-        super().__init__(topic, msg_class, self._deserialise, queue_size)
+        super().__init__(topic, msg_class, self._deserialise, queue_size, poll_s=poll_s)
 
     def _deserialise(self, payloads: list[bytes]) -> None:
         for data in payloads:
@@ -241,16 +301,31 @@ class StreamSubscriber(TopicStream):
             self.callback(msg)
 
 
-class StreamTransformListener:
-    """tf2_ros.TransformListener(buffer) with /tf through a StreamSubscriber (/tf_static, latched
-    and rare, through rospy)."""
+# tf2_ros.Buffer answers every lookup and wait through these BufferCore methods
+_BUFFER_QUERIES = ("can_transform_core", "can_transform_full_core",
+                   "lookup_transform_core", "lookup_transform_full_core")
 
-    def __init__(self, buffer, queue_size: int = 100):
+
+class StreamTransformListener:
+    """tf2_ros.TransformListener(buffer) with /tf through a StreamSubscriber read on demand: each
+    of the buffer's lookups (also each poll of a lookup that waits) first takes in what has
+    arrived, and every `poll_s` the stream's threads do. /tf_static, latched and rare, through
+    rospy."""
+
+    def __init__(self, buffer, queue_size: int = 1000, poll_s: float = 0.2):
         import rospy
         from tf2_msgs.msg import TFMessage
         self.buffer = buffer
-        self.tf = StreamSubscriber("/tf", TFMessage, self._on_tf, queue_size=queue_size)
+        self.tf = StreamSubscriber("/tf", TFMessage, self._on_tf, queue_size=queue_size, poll_s=poll_s)
         self.tf_static = rospy.Subscriber("/tf_static", TFMessage, self._on_tf_static, queue_size=100)
+        drain = self.tf.drain
+        for name in _BUFFER_QUERIES:
+            query = getattr(buffer, name)
+
+            def fresh(*args, _query=query, **kwargs):
+                drain()
+                return _query(*args, **kwargs)
+            setattr(buffer, name, fresh)
 
     def _on_tf(self, msg) -> None:
         for t in msg.transforms:

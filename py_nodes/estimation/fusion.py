@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from py_nodes.estimation.ekf import BG, H_POSE, N, PlanarEkf, ProcessNoise, V, W, h_gyro, h_speed, h_yaw_rate
+from py_nodes.estimation.ekf import BG, N, PlanarEkf, ProcessNoise, V, W, h_gyro, h_speed, h_yaw_rate
 from sar_common.frames import wrap_pi
 from sar_common.params import ParamSchema
 
@@ -45,7 +45,7 @@ class Measurement:
     stamp: float          # [s] the sensor's time stamp
     kind: str             # twist (z = [v, w]), gyro (z = [w_z]), pose (z = [x, y, yaw])
     z: tuple
-    R: np.ndarray         # its covariance (diagonal for twist)
+    R: tuple              # its covariance, rows of nested sequences (diagonal for twist)
 
 
 class BufferedFilter:
@@ -109,12 +109,12 @@ class BufferedFilter:
             return "initialised"
         out = "applied"
         if m.kind == "gyro":
-            self.ekf.update_scalar(m.z[0], h_gyro, m.R[0, 0])
+            self.ekf.update_scalar(m.z[0], h_gyro, m.R[0][0])
         elif m.kind == "twist":  # R diagonal: two scalar updates
-            self.ekf.update_scalar(m.z[0], h_speed, m.R[0, 0])
-            self.ekf.update_scalar(m.z[1], h_yaw_rate, m.R[1, 1])
+            self.ekf.update_scalar(m.z[0], h_speed, m.R[0][0])
+            self.ekf.update_scalar(m.z[1], h_yaw_rate, m.R[1][1])
         else:
-            res = self.ekf.update(m.z, H_POSE, m.R, (2,), self.pose_gate_chi2)
+            res = self.ekf.update_pose(m.z, m.R, self.pose_gate_chi2)
             if res.accepted:
                 self._gated_since = None
                 self.last_pose_stamp = m.stamp if self.last_pose_stamp is None else max(
@@ -301,12 +301,12 @@ class Estimator:
     def add_twist(self, stamp: float, v: float, w: float, var_v: float, var_w: float) -> None:
         """Wheel odometry's twist (forward speed, yaw rate) and its variances."""
         var_w = max(var_w, self.cfg.odom_yaw_rate_min_std ** 2)
-        self._add(Measurement(stamp, "twist", (v, w), np.diag([max(var_v, 1e-8), var_w])))
+        self._add(Measurement(stamp, "twist", (v, w), ((max(var_v, 1e-8), 0.0), (0.0, var_w))))
 
     def add_gyro(self, stamp: float, wz: float, var: float) -> None:
         """The IMU's yaw rate (gyro z, base_link) and its variance."""
         var = max(var, self.cfg.gyro_min_std ** 2)
-        self._add(Measurement(stamp, "gyro", (wz,), np.array([[var]])))
+        self._add(Measurement(stamp, "gyro", (wz,), ((var,),)))
 
     def add_mocap(self, stamp: float, x: float, y: float, yaw: float, cov3) -> str:
         """A motion-capture pose in the map frame with its 3x3 covariance (x, y, yaw); returns
@@ -314,10 +314,9 @@ class Estimator:
         if self.map is None:
             return "unused"
         c = self.cfg
-        cov3 = np.array(cov3, dtype=float)
         floor = (c.mocap_min_position_std ** 2, c.mocap_min_position_std ** 2, c.mocap_min_yaw_std ** 2)
-        for i in range(3):
-            cov3[i, i] = max(cov3[i, i], floor[i])
+        cov3 = tuple(tuple(max(float(cov3[i][j]), floor[i]) if i == j else float(cov3[i][j])
+                           for j in range(3)) for i in range(3))
         return self.map.add(Measurement(stamp, "pose", (x, y, yaw), cov3))
 
     # ------------------------------------------------------------------------------ output

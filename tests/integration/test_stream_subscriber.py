@@ -1,6 +1,8 @@
 """sar_common.ros_subscribe: StreamSubscriber receives from every publisher of its topic (those
 there before it and those that come later, as the master tells), the messages whole and in order,
-is listed by the master and leaves it with the node; StreamTransformListener fills a tf2 buffer."""
+is listed by the master and leaves it with the node; StreamTransformListener fills a tf2 buffer.
+Read on demand, a stream's thread reads what came every `poll_s`, and a lookup of the buffer sees
+the newest transform at once."""
 import json
 import time
 
@@ -71,3 +73,28 @@ def test_a_publisher_of_another_type_is_reported_and_the_others_go_on(ros_master
     time.sleep(1.0)
     assert ros_master.procs.log("probe").count("topic types do not match") == 1   # once: no retries
     assert ros_master.procs.log("wrong").count("topic types do not match") == 1
+
+
+def test_on_demand_the_lookup_reads_what_came_and_the_thread_every_poll(ros_master):
+    ros_master.start_python("a", SOURCE, "a")   # 20 Hz
+    wait_for(lambda: ros_master.topic_advertised("/tf"), 30.0, "/tf")
+    ros_master.start_python("probe", PROBE, "a", "--poll", "1.0")
+    wait_for(lambda: len(lines(ros_master, "age")) >= 30 and len(counts(ros_master, "a")) >= 60, 40.0,
+             "30 lookups and 60 messages")
+    # the thread's own reads: /chatter (not looked up) comes in batches a second apart, whole and in order
+    ka = counts(ros_master, "a")
+    assert ka == list(range(ka[0], ka[0] + len(ka)))
+    walls = [d["wall"] for d in chatter(ros_master)]
+    gaps = [b - a for a, b in zip(walls, walls[1:], strict=False)]
+    assert max(gaps) > 0.7, "not read on demand: the messages came one by one"
+    assert max(gaps) < 1.6, max(gaps)
+    # the lookups every 0.1 s see the newest transform (20 Hz: at most ~0.05 s old, plus the
+    # machine's delays), not one up to a poll period old
+    ages = sorted(d["a"] for d in lines(ros_master, "age")[5:] if "a" in d)
+    assert len(ages) >= 20
+    assert ages[len(ages) // 2] < 0.1, ages
+
+
+def chatter(master) -> list[dict]:
+    return [json.loads(line) for line in master.procs.log("probe").splitlines()
+            if line.startswith("{") and '"data"' in line]

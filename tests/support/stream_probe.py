@@ -1,7 +1,8 @@
 """Test support: a node with a sar_common.ros_subscribe.StreamSubscriber on /chatter
 (std_msgs/String) and a StreamTransformListener, printing what it received as JSON lines: each
-message's text, and every 0.1 s of wall time whether map -> NAME resolves for the frames named on
-the command line."""
+message's text (with the wall time it came), and every 0.1 s of wall time whether map -> NAME
+resolves for the frames named on the command line and how old the newest is. `--poll S`: both
+read on demand, the threads' own reads every S s (sar_common.ros_subscribe)."""
 from __future__ import annotations
 
 import json
@@ -23,12 +24,22 @@ def main() -> None:
     def say(line: dict) -> None:
         with lock:
             print(json.dumps(line), flush=True)
-    StreamSubscriber("/chatter", String, lambda m: say({"data": m.data}), queue_size=10)
+    args = [a for a in sys.argv[1:] if not a.startswith("__")]
+    poll_s = None
+    if "--poll" in args:
+        i = args.index("--poll")
+        poll_s = float(args[i + 1])
+        del args[i:i + 2]
+    StreamSubscriber("/chatter", String, lambda m: say({"data": m.data, "wall": time.time()}),
+                     queue_size=100, poll_s=poll_s)
     buffer = tf2_ros.Buffer()
-    listener = StreamTransformListener(buffer)  # noqa: F841 (kept alive by the name)
-    frames = [a for a in sys.argv[1:] if not a.startswith("__")]
+    listener = (StreamTransformListener(buffer) if poll_s is None   # noqa: F841 (kept alive by the name)
+                else StreamTransformListener(buffer, poll_s=poll_s))
     while not rospy.is_shutdown():
-        say({"tf": {f: buffer.can_transform("map", f, rospy.Time(0)) for f in frames}})
+        found = {f: buffer.can_transform("map", f, rospy.Time(0)) for f in args}
+        age = {f: (rospy.Time.now() - buffer.lookup_transform("map", f, rospy.Time(0)).header.stamp).to_sec()
+               for f, ok in found.items() if ok}
+        say({"tf": found, "age": age})
         time.sleep(0.1)
 
 

@@ -6,7 +6,7 @@ from itertools import pairwise
 import numpy as np
 import pytest
 
-from py_nodes.estimation.ekf import BG, H_POSE, YAW, PlanarEkf, X, Y
+from py_nodes.estimation.ekf import BG, H_GYRO, H_POSE, H_SPEED, YAW, N, PlanarEkf, X, Y, h_gyro, h_speed
 from py_nodes.estimation.fusion import (
     BufferedFilter,
     Estimator,
@@ -343,3 +343,55 @@ def test_threads_delivering_bursts_are_fused_without_replays():
     replays = [sum(e.stats()[f].get("replayed", 0) for f in ("map", "odom")) for e in (bursty, direct)]
     print(f"replays through StampOrder {replays[0]}, fused on arrival {replays[1]}")
     assert replays[0] == 0 and replays[1] > 10_000
+
+
+def test_the_scalar_filter_equals_the_matrix_form():
+    """PlanarEkf's prediction and updates written out on the scalars against the textbook matrix
+    form in numpy (F P F^T + Q; K = P H^T S^-1; Joseph form), on random states and covariances;
+    the covariance stays exactly symmetric."""
+    rng = np.random.default_rng(7)
+    q = NOISE
+    for _ in range(50):
+        s0 = rng.normal(size=N) * (1.0, 1.0, 2.0, 0.3, 0.5, 0.01)
+        a = rng.normal(size=(N, N))
+        P0 = a @ a.T * 0.01 + np.eye(N) * 1e-4
+        ekf = PlanarEkf(q, 0.0, s0, P0)
+        dt = float(rng.uniform(0.001, 0.05))
+        ekf.predict(dt)
+        yaw, v, w = s0[YAW], s0[3], s0[4]
+        F = np.eye(N)
+        F[X, YAW], F[X, 3], F[Y, YAW], F[Y, 3], F[YAW, 4] = (-v * math.sin(yaw) * dt, math.cos(yaw) * dt,
+                                                            v * math.cos(yaw) * dt, math.sin(yaw) * dt, dt)
+        Q = np.diag([q.slip_var_per_m * abs(v) * dt + q.pose_var * dt] * 2
+                    + [q.slip_yaw_var_per_rad * abs(w) * dt + q.yaw_var * dt, q.accel_var * dt,
+                       q.ang_accel_var * dt, q.gyro_bias_var * dt])
+        expect_s = s0 + np.array([v * math.cos(yaw) * dt, v * math.sin(yaw) * dt, w * dt, 0, 0, 0])
+        expect_s[YAW] = wrap_pi(expect_s[YAW])
+        assert np.allclose(ekf.s, expect_s, rtol=1e-12, atol=1e-14)
+        assert np.allclose(ekf.P, F @ P0 @ F.T + Q, rtol=1e-10, atol=1e-15)
+        assert np.array_equal(ekf.P, ekf.P.T)
+
+        for h_pairs, H in ((h_gyro, H_GYRO), (h_speed, H_SPEED)):
+            z, r = float(rng.normal()), float(rng.uniform(1e-6, 1e-2))
+            ref = ekf.copy()
+            ref.update((z,), H, np.array([[r]]))
+            ekf.update_scalar(z, h_pairs, r)
+            assert np.allclose(ekf.s, ref.s, rtol=1e-9, atol=1e-12)
+            assert np.allclose(ekf.P, ref.P, rtol=1e-8, atol=1e-13)
+            assert np.array_equal(ekf.P, ekf.P.T)
+
+        z = (float(rng.normal()), float(rng.normal()), float(rng.uniform(-3.1, 3.1)))
+        b = rng.normal(size=(3, 3))
+        R = b @ b.T * 1e-4 + np.eye(3) * 1e-6
+        ref = ekf.copy()
+        expect = ref.update(z, H_POSE, R, (2,))
+        got = ekf.update_pose(z, R.tolist())
+        assert got.accepted == expect.accepted
+        assert got.mahalanobis2 == pytest.approx(expect.mahalanobis2, rel=1e-9)
+        assert np.allclose(ekf.s, ref.s, rtol=1e-9, atol=1e-12)
+        assert np.allclose(ekf.P, ref.P, rtol=1e-7, atol=1e-13)
+        assert np.array_equal(ekf.P, ekf.P.T)
+    # the gate: a pose far outside the covariance changes nothing
+    before = ekf.copy()
+    res = ekf.update_pose((before.s[X] + 100.0, before.s[Y], before.s[YAW]), np.eye(3).tolist(), 9.0)
+    assert not res.accepted and ekf.s == before.s and np.array_equal(ekf.P, before.P)
