@@ -98,11 +98,27 @@ class Monitor:
                         anonymous=True, disable_signals=True, log_level=rospy.WARN)
         self.state = None
         self.rtf = None
+        # wall time of the states the report's sim time runs between (the first after init, the
+        # terminal one), so that its RTF divides the same interval's sim and wall seconds
+        self.wall_start: float | None = None
+        self.wall_end: float | None = None
         rospy.Subscriber("/mission/state", MissionState, self._on_state, queue_size=5)
         rospy.Subscriber("/sim/rtf", Float64, self._on_rtf, queue_size=5)
 
     def _on_state(self, msg):
+        from launch_py.report import TERMINAL
+        now = time.monotonic()
+        if self.wall_start is None and msg.state != "init":
+            self.wall_start = now
+        if self.wall_end is None and msg.state in TERMINAL:
+            self.wall_end = now
         self.state = msg
+
+    def wall_time_s(self) -> float | None:
+        """Wall seconds from the first state after init to the terminal one, once both came."""
+        if self.wall_start is None or self.wall_end is None:
+            return None
+        return self.wall_end - self.wall_start
 
     def _on_rtf(self, msg):
         self.rtf = msg.data
@@ -190,6 +206,8 @@ def main(args) -> int:
                                                   Monitor, wall0)
     finally:
         wall_s = time.monotonic() - stop.get("takeoff_wall", wall0)
+        if monitor is not None and monitor.wall_time_s() is not None:
+            wall_s = monitor.wall_time_s()
         startup_s = stop.get("takeoff_wall", time.monotonic()) - wall0
         progress.say(f"[mission] {outcome}{': ' + reason if reason else ''}; stopping")
         if outcome != "complete" and monitor is not None and launcher.poll() is None:
