@@ -73,7 +73,9 @@ class NavigatorNode:
         self.status_pub = rospy.Publisher(p.status_topic, NavigationStatus, queue_size=5, latch=True)
         self.planner = rospy.ServiceProxy(p.planner_service, PlanPath)
         self.clearer = rospy.ServiceProxy(p.clear_service, Empty) if p.clear_service else None
-        StreamSubscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1)
+        # the measured speed is wanted at each control step (15 Hz), the odometry comes at 50 Hz: read
+        # on demand, the newest only (sar_common/ros_subscribe.py)
+        self._odom_stream = StreamSubscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1, poll_s=0.2)
         rospy.Subscriber(p.global_costmap_topic, OccupancyGrid, self.on_global, queue_size=1)
         rospy.Subscriber(p.local_costmap_topic, OccupancyGrid, self.on_local, queue_size=1)
         rospy.Subscriber(p.simple_goal_topic, PoseStamped, self.on_simple_goal, queue_size=1)
@@ -221,6 +223,7 @@ class NavigatorNode:
             if pose is None:
                 self.send(0.0, 0.0)
                 return
+            self._odom_stream.drain()
             v, w = self.nav.step(rospy.get_time(), pose, self.v_meas, self.global_grid, self.local_grid)
             self.send(v, w)
             if self.nav.active and self._action_goal_active:

@@ -86,7 +86,10 @@ class RosIo:
         self.land_srv = rospy.ServiceProxy(p.offboard_land_service, Land)
         self.supply_srv = rospy.ServiceProxy(p.supply_service, SupplySignal)
         rospy.Subscriber(p.costmap_topic, OccupancyGrid, self.on_costmap, queue_size=1)
-        StreamSubscriber(p.rover_odom_topic, Odometry, self.on_rover, queue_size=5)
+        # the Rover's position is wanted at the task steps (20 Hz), the mocap brings it at 100 Hz:
+        # read on demand, the newest only (sar_common/ros_subscribe.py)
+        self._rover_stream = StreamSubscriber(p.rover_odom_topic, Odometry, self.on_rover, queue_size=1,
+                                              poll_s=0.2)
         rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.supply_point_topic, PointStamped, self.on_supply_point, queue_size=1)
         rospy.Subscriber(p.fc_state_topic, FlightControllerState, self.on_fc, queue_size=5)
@@ -169,6 +172,7 @@ class RosIo:
             return self.ways.points(heading, self.p.way_horizon_s)
 
     def rover_position(self) -> tuple[float, float, float] | None:
+        self._rover_stream.drain()
         r = self.rover
         if r is None or self.now() - r[3] > 1.0:
             return None
