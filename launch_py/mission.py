@@ -92,6 +92,7 @@ class Monitor:
         from sar_msgs.msg import MissionState
         from std_msgs.msg import Float64
 
+        from launch_py.report import TERMINAL
         from sar_common.simclock import COARSE_CLOCK
         # the progress line's sim time needs no more than the coarse clock (sar_common/simclock.py)
         rospy.init_node("sar_mission_monitor", argv=["sar_mission_monitor", f"/clock:={COARSE_CLOCK}"],
@@ -102,15 +103,15 @@ class Monitor:
         # terminal one), so that its RTF divides the same interval's sim and wall seconds
         self.wall_start: float | None = None
         self.wall_end: float | None = None
+        self._terminal = TERMINAL
         rospy.Subscriber("/mission/state", MissionState, self._on_state, queue_size=5)
         rospy.Subscriber("/sim/rtf", Float64, self._on_rtf, queue_size=5)
 
     def _on_state(self, msg):
-        from launch_py.report import TERMINAL
         now = time.monotonic()
         if self.wall_start is None and msg.state != "init":
             self.wall_start = now
-        if self.wall_end is None and msg.state in TERMINAL:
+        if self.wall_end is None and msg.state in self._terminal:
             self.wall_end = now
         self.state = msg
 

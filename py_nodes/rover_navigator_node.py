@@ -26,7 +26,7 @@ from py_nodes.navigation.navigator import (
 )
 from sar_common.frames import quat_from_yaw, yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
-from sar_common.ros_subscribe import StreamSubscriber, StreamTransformListener
+from sar_common.ros_subscribe import ON_DEMAND_POLL_S, StreamSubscriber, StreamTransformListener
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -75,7 +75,8 @@ class NavigatorNode:
         self.clearer = rospy.ServiceProxy(p.clear_service, Empty) if p.clear_service else None
         # the measured speed is wanted at each control step (15 Hz), the odometry comes at 50 Hz: read
         # on demand, the newest only (sar_common/ros_subscribe.py)
-        self._odom_stream = StreamSubscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1, poll_s=0.2)
+        self._odom_stream = StreamSubscriber(p.odom_topic, Odometry, self.on_odom, queue_size=1,
+                                             poll_s=ON_DEMAND_POLL_S)
         rospy.Subscriber(p.global_costmap_topic, OccupancyGrid, self.on_global, queue_size=1)
         rospy.Subscriber(p.local_costmap_topic, OccupancyGrid, self.on_local, queue_size=1)
         rospy.Subscriber(p.simple_goal_topic, PoseStamped, self.on_simple_goal, queue_size=1)

@@ -36,7 +36,7 @@ from py_nodes.uav_nav.search import fov_from_intrinsics
 from py_nodes.uav_nav.tasks import Estimate, Nav, Pose, collect_task, deliver_task, land_task, nav_config
 from sar_common.frames import yaw_of_quat
 from sar_common.ros_publish import StreamPublisher
-from sar_common.ros_subscribe import StreamSubscriber, StreamTransformListener
+from sar_common.ros_subscribe import ON_DEMAND_POLL_S, StreamSubscriber, StreamTransformListener
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
 
@@ -89,7 +89,7 @@ class RosIo:
         # the Rover's position is wanted at the task steps (20 Hz), the mocap brings it at 100 Hz:
         # read on demand, the newest only (sar_common/ros_subscribe.py)
         self._rover_stream = StreamSubscriber(p.rover_odom_topic, Odometry, self.on_rover, queue_size=1,
-                                              poll_s=0.2)
+                                              poll_s=ON_DEMAND_POLL_S)
         rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.supply_point_topic, PointStamped, self.on_supply_point, queue_size=1)
         rospy.Subscriber(p.fc_state_topic, FlightControllerState, self.on_fc, queue_size=5)

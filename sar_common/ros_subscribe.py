@@ -32,6 +32,7 @@ import time
 import xmlrpc.client
 
 _LENGTH = struct.Struct("<I")
+ON_DEMAND_POLL_S = 0.2   # [s of wall time] an on-demand stream's own reads: its socket never fills
 _DONTWAIT = socket.MSG_DONTWAIT
 
 
@@ -312,7 +313,7 @@ class StreamTransformListener:
     arrived, and every `poll_s` the stream's threads do. /tf_static, latched and rare, through
     rospy."""
 
-    def __init__(self, buffer, queue_size: int = 1000, poll_s: float = 0.2):
+    def __init__(self, buffer, queue_size: int = 1000, poll_s: float = ON_DEMAND_POLL_S):
         import rospy
         from tf2_msgs.msg import TFMessage
         self.buffer = buffer

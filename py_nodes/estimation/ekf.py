@@ -27,7 +27,6 @@ from sar_common.frames import wrap_pi
 X, Y, YAW, V, W, BG = range(6)
 N = 6
 NAMES = ("x", "y", "yaw", "v", "w", "gyro_bias")
-_I = np.eye(N)
 
 
 @dataclass(frozen=True)
@@ -63,7 +62,8 @@ class PlanarEkf:
     as a 6x6 array): at this size numpy's cost is its per-call overhead (~1 us a call, ~20 calls a
     prediction), and the filters run ~500 predictions and ~500 updates a second of sensor time.
     The prediction and the updates are written out on the scalars, using the sparsity of the
-    Jacobian and of the measurement rows; `update` (any H, numpy) is the general form they equal."""
+    Jacobian and of the measurement rows (tests/unit/test_estimation_fusion.py holds them to the
+    textbook matrix form)."""
 
     __slots__ = ("noise", "t", "s", "_p")
 
@@ -77,10 +77,6 @@ class PlanarEkf:
     @property
     def P(self) -> np.ndarray:
         return np.array(self._p).reshape(N, N)
-
-    @P.setter
-    def P(self, value) -> None:
-        self._p = [float(v) for v in np.asarray(value, dtype=float).reshape(N * N)]
 
     def copy(self) -> PlanarEkf:
         e = PlanarEkf.__new__(PlanarEkf)
@@ -108,7 +104,7 @@ class PlanarEkf:
         # F P: rows x, y, yaw take multiples of rows yaw, v and w
         r2, r3, r4 = p[12:18], p[18:24], p[24:30]
         rows = ([p[j] + a * r2[j] + b * r3[j] for j in range(N)],
-                [p[6 + j] + e * r2[j] + d * r3[j] for j in range(N)],
+                [p[N + j] + e * r2[j] + d * r3[j] for j in range(N)],
                 [r2[j] + dt * r4[j] for j in range(N)],
                 r3, r4, p[30:36])
         # (F P) F^T: the same on the columns
@@ -129,39 +125,12 @@ class PlanarEkf:
         self.t = t
 
     # ------------------------------------------------------------------------------ updates
-    def update(self, z, H, R, angle_rows: tuple[int, ...] = (), gate_chi2: float = 0.0) -> UpdateResult:
-        """Kalman update with z = H s + noise(R) for any H (numpy). `angle_rows` are rows of z
-        that are angles (their innovation is wrapped). With gate_chi2 > 0 a measurement whose
-        squared Mahalanobis distance of the innovation exceeds it is rejected and changes nothing."""
-        z = np.asarray(z, dtype=float)
-        s, P = np.array(self.s), self.P
-        innov = z - H @ s
-        for i in angle_rows:
-            innov[i] = wrap_pi(innov[i])
-        PHt = P @ H.T
-        S = H @ PHt + R
-        if S.shape == (1, 1):  # scalar measurements (the gyro) need no matrix inverse
-            S_inv = 1.0 / S if S[0, 0] > 0.0 else np.full((1, 1), math.nan)
-        else:
-            try:
-                S_inv = np.linalg.inv(S)
-            except np.linalg.LinAlgError:
-                return UpdateResult(False, math.inf)
-        d2 = float(innov @ S_inv @ innov)
-        if not math.isfinite(d2) or (gate_chi2 > 0.0 and d2 > gate_chi2):
-            return UpdateResult(False, d2)
-        K = PHt @ S_inv
-        s = s + K @ innov
-        s[YAW] = wrap_pi(s[YAW])
-        self.s = [float(v) for v in s]
-        # Joseph form: stays symmetric positive definite with near-exact measurements (mocap)
-        A = _I - K @ H
-        self.P = A @ P @ A.T + K @ R @ K.T
-        return UpdateResult(True, d2)
-
     def update_pose(self, z, R, gate_chi2: float = 0.0) -> UpdateResult:
-        """`update(z, H_POSE, R, (2,), gate_chi2)` on the scalars: a pose z = [x, y, yaw] with
-        its 3x3 covariance R (nested sequences), the yaw innovation wrapped, in Joseph form."""
+        """Kalman update with a pose z = [x, y, yaw] (rows x, y, yaw of the state) and its 3x3
+        covariance R (nested sequences), the yaw innovation wrapped, in Joseph form (it stays
+        symmetric positive definite with near-exact measurements: mocap). With gate_chi2 > 0 a
+        pose whose squared Mahalanobis distance of the innovation exceeds it is rejected and
+        changes nothing."""
         s, p = self.s, self._p
         iv = (z[0] - s[X], z[1] - s[Y], wrap_pi(z[2] - s[YAW]))
         # S = P[:3, :3] + R and its inverse (adjugate over the determinant)
@@ -242,24 +211,15 @@ class PlanarEkf:
         pose covariance from the measurement, no correlation with the other states."""
         self.s[X], self.s[Y], self.s[YAW] = float(x), float(y), wrap_pi(yaw)
         p = self._p
-        for i in range(N):
+        for i in range(3):
             for j in range(N):
-                if i < 3 or j < 3:
-                    p[6 * i + j] = float(cov3[i][j]) if i < 3 and j < 3 else 0.0
+                p[N * i + j] = p[N * j + i] = float(cov3[i][j]) if j < 3 else 0.0
 
     # ------------------------------------------------------------------------------ queries
     def pose(self) -> tuple[float, float, float]:
         return self.s[X], self.s[Y], self.s[YAW]
 
 
-# measurement matrices (rows of the state)
-H_TWIST = np.zeros((2, N))
-H_TWIST[0, V] = H_TWIST[1, W] = 1.0
-H_SPEED = H_TWIST[:1]
-H_GYRO = np.zeros((1, N))
-H_GYRO[0, W] = H_GYRO[0, BG] = 1.0
-H_POSE = np.zeros((3, N))
-H_POSE[0, X] = H_POSE[1, Y] = H_POSE[2, YAW] = 1.0
-# the same rows as (index, coefficient) pairs, for update_scalar
+# measurement rows of the state as (index, coefficient) pairs, for update_scalar
 h_speed, h_yaw_rate, h_gyro = ((V, 1.0),), ((W, 1.0),), ((W, 1.0), (BG, 1.0))
 

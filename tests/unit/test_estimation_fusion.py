@@ -6,7 +6,7 @@ from itertools import pairwise
 import numpy as np
 import pytest
 
-from py_nodes.estimation.ekf import BG, H_GYRO, H_POSE, H_SPEED, YAW, N, PlanarEkf, X, Y, h_gyro, h_speed
+from py_nodes.estimation.ekf import BG, YAW, N, PlanarEkf, V, W, X, Y, h_gyro, h_speed
 from py_nodes.estimation.fusion import (
     BufferedFilter,
     Estimator,
@@ -259,13 +259,13 @@ def test_without_mocap_the_map_is_the_odom_origin_and_sources_own_map_odom():
 
 def test_the_ekf_update_is_a_kalman_update_on_the_pose_rows():
     ekf = PlanarEkf(NOISE, 0.0, cov=np.diag([1.0, 1.0, 1.0, 1.0, 1.0, 1.0]))
-    res = ekf.update((1.0, -1.0, math.pi - 0.1), H_POSE, np.eye(3), angle_rows=(2,))
+    res = ekf.update_pose((1.0, -1.0, math.pi - 0.1), np.eye(3).tolist())
     assert res.accepted and res.mahalanobis2 == pytest.approx(0.5 * (1 + 1 + (math.pi - 0.1) ** 2))
     assert ekf.s[X] == pytest.approx(0.5) and ekf.s[Y] == pytest.approx(-0.5)
     assert ekf.P[X, X] == pytest.approx(0.5) and ekf.s[BG] == 0.0
     # an angle innovation is wrapped: from yaw pi - 0.05, a measurement of -pi + 0.05 is 0.1 away
     ekf2 = PlanarEkf(NOISE, 0.0, state=[0, 0, math.pi - 0.05, 0, 0, 0])
-    ekf2.update((0.0, 0.0, -math.pi + 0.05), H_POSE, np.eye(3), angle_rows=(2,))
+    ekf2.update_pose((0.0, 0.0, -math.pi + 0.05), np.eye(3).tolist())
     assert abs(wrap_pi(ekf2.s[YAW] - math.pi)) < 0.051
 
 
@@ -345,6 +345,30 @@ def test_threads_delivering_bursts_are_fused_without_replays():
     assert replays[0] == 0 and replays[1] > 10_000
 
 
+def matrix_update(ekf: PlanarEkf, z, H, R, angle_rows=()):
+    """The textbook Kalman update in numpy, Joseph form: (state, covariance, squared Mahalanobis
+    distance of the innovation) after z = H s + noise(R), angle rows' innovations wrapped."""
+    s, P = np.array(ekf.s), ekf.P
+    innov = np.asarray(z, dtype=float) - H @ s
+    for i in angle_rows:
+        innov[i] = wrap_pi(innov[i])
+    S_inv = np.linalg.inv(H @ P @ H.T + R)
+    K = P @ H.T @ S_inv
+    s = s + K @ innov
+    s[YAW] = wrap_pi(s[YAW])
+    A = np.eye(N) - K @ H
+    return s, A @ P @ A.T + K @ R @ K.T, float(innov @ S_inv @ innov)
+
+
+def rows(*entries) -> np.ndarray:
+    """A measurement matrix of the state's rows: each entry the row's {index: coefficient}."""
+    H = np.zeros((len(entries), N))
+    for i, row in enumerate(entries):
+        for k, c in row.items():
+            H[i, k] = c
+    return H
+
+
 def test_the_scalar_filter_equals_the_matrix_form():
     """PlanarEkf's prediction and updates written out on the scalars against the textbook matrix
     form in numpy (F P F^T + Q; K = P H^T S^-1; Joseph form), on random states and covariances;
@@ -371,25 +395,23 @@ def test_the_scalar_filter_equals_the_matrix_form():
         assert np.allclose(ekf.P, F @ P0 @ F.T + Q, rtol=1e-10, atol=1e-15)
         assert np.array_equal(ekf.P, ekf.P.T)
 
-        for h_pairs, H in ((h_gyro, H_GYRO), (h_speed, H_SPEED)):
+        for h_pairs, H in ((h_gyro, rows({W: 1.0, BG: 1.0})), (h_speed, rows({V: 1.0}))):
             z, r = float(rng.normal()), float(rng.uniform(1e-6, 1e-2))
-            ref = ekf.copy()
-            ref.update((z,), H, np.array([[r]]))
+            ref_s, ref_P, _ = matrix_update(ekf, (z,), H, np.array([[r]]))
             ekf.update_scalar(z, h_pairs, r)
-            assert np.allclose(ekf.s, ref.s, rtol=1e-9, atol=1e-12)
-            assert np.allclose(ekf.P, ref.P, rtol=1e-8, atol=1e-13)
+            assert np.allclose(ekf.s, ref_s, rtol=1e-9, atol=1e-12)
+            assert np.allclose(ekf.P, ref_P, rtol=1e-8, atol=1e-13)
             assert np.array_equal(ekf.P, ekf.P.T)
 
         z = (float(rng.normal()), float(rng.normal()), float(rng.uniform(-3.1, 3.1)))
         b = rng.normal(size=(3, 3))
         R = b @ b.T * 1e-4 + np.eye(3) * 1e-6
-        ref = ekf.copy()
-        expect = ref.update(z, H_POSE, R, (2,))
+        ref_s, ref_P, ref_d2 = matrix_update(ekf, z, rows({X: 1.0}, {Y: 1.0}, {YAW: 1.0}), R, (2,))
         got = ekf.update_pose(z, R.tolist())
-        assert got.accepted == expect.accepted
-        assert got.mahalanobis2 == pytest.approx(expect.mahalanobis2, rel=1e-9)
-        assert np.allclose(ekf.s, ref.s, rtol=1e-9, atol=1e-12)
-        assert np.allclose(ekf.P, ref.P, rtol=1e-7, atol=1e-13)
+        assert got.accepted
+        assert got.mahalanobis2 == pytest.approx(ref_d2, rel=1e-9)
+        assert np.allclose(ekf.s, ref_s, rtol=1e-9, atol=1e-12)
+        assert np.allclose(ekf.P, ref_P, rtol=1e-7, atol=1e-13)
         assert np.array_equal(ekf.P, ekf.P.T)
     # the gate: a pose far outside the covariance changes nothing
     before = ekf.copy()
