@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "adapter/ros_conversions.h"
+#include "sar_common/tf_wait.h"
 #include "sar_mapping/map_io.h"
 
 namespace sar::mapping_ros {
@@ -47,8 +48,8 @@ bool CostmapRos::placeWindow() {
   }
   geometry_msgs::TransformStamped t;
   try {
-    t = tf_.lookupTransform(p_.map_frame, p_.base_frame, ros::Time(0),
-                            ros::Duration(p_.tf_timeout_s));
+    t = common::lookupTransformWaiting(tf_, p_.map_frame, p_.base_frame, ros::Time(0),
+                                       ros::Duration(p_.tf_timeout_s));
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(5.0, "costmap: no robot pose: %s", e.what());
     return false;
@@ -65,8 +66,8 @@ void CostmapRos::markScan() {
   if (!scan_) return;
   geometry_msgs::TransformStamped t;
   try {
-    t = tf_.lookupTransform(p_.map_frame, scan_->header.frame_id, scan_->header.stamp,
-                            ros::Duration(p_.tf_timeout_s));
+    t = common::lookupTransformWaiting(tf_, p_.map_frame, scan_->header.frame_id,
+                                       scan_->header.stamp, ros::Duration(p_.tf_timeout_s));
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(5.0, "costmap: scan not used, no pose: %s", e.what());
     return;

@@ -5,6 +5,7 @@
 #include <tf2/exceptions.h>
 
 #include "adapter/ros_conversions.h"
+#include "sar_common/tf_wait.h"
 #include "sar_mapping/map_io.h"
 
 namespace sar::mapping_ros {
@@ -26,8 +27,8 @@ MapperRos::MapperRos(ros::NodeHandle& nh, ros::NodeHandle& pnh, MapperParams par
 void MapperRos::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   geometry_msgs::TransformStamped t;
   try {
-    t = tf_.lookupTransform(p_.map_frame, msg->header.frame_id, msg->header.stamp,
-                            ros::Duration(p_.tf_timeout_s));
+    t = common::lookupTransformWaiting(tf_, p_.map_frame, msg->header.frame_id, msg->header.stamp,
+                                       ros::Duration(p_.tf_timeout_s));
   } catch (const tf2::TransformException& e) {
     ++dropped_no_tf_;
     ROS_WARN_THROTTLE(5.0, "mapper: scan dropped (%ld so far), no pose: %s", dropped_no_tf_,

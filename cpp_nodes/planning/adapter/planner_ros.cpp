@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "sar_common/tf_wait.h"
+
 namespace sar::planning_ros {
 
 namespace {
@@ -68,7 +70,8 @@ bool PlannerRos::inCostmapFrame(const geometry_msgs::PoseStamped& in, bool robot
   }
   geometry_msgs::TransformStamped t;
   try {
-    t = tf_.lookupTransform(frame_, source, ros::Time(0), ros::Duration(p_.tf_timeout_s));
+    t = common::lookupTransformWaiting(tf_, frame_, source, ros::Time(0),
+                                       ros::Duration(p_.tf_timeout_s));
   } catch (const tf2::TransformException& e) {
     *why = "no transform " + frame_ + " <- " + source + ": " + e.what();
     return false;

@@ -1,6 +1,7 @@
 #include "adapter/slam_node.h"
 
 #include "adapter/ros_conversions.h"
+#include "sar_common/tf_wait.h"
 
 namespace sar::slam_ros {
 
@@ -25,7 +26,8 @@ SlamNode::SlamNode(ros::NodeHandle& nh, const SlamNodeParams& params)
 bool SlamNode::lookup(const std::string& target, const std::string& source, const ros::Time& stamp,
                       geometry_msgs::TransformStamped* out) {
   try {
-    *out = tf_buffer_.lookupTransform(target, source, stamp, ros::Duration(params_.tf_timeout_s));
+    *out = common::lookupTransformWaiting(tf_buffer_, target, source, stamp,
+                                          ros::Duration(params_.tf_timeout_s));
     return true;
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(5.0, "slam: no TF %s -> %s at the scan's stamp: %s", target.c_str(),

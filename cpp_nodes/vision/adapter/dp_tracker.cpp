@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "adapter/ros_conversions.h"
+#include "sar_common/tf_wait.h"
 
 namespace sar::vision_ros {
 
@@ -72,11 +73,10 @@ std::optional<vision::CameraView> DpTracker::cameraView(const sensor_msgs::Image
   }
   Eigen::Isometry3d map_T_base;
   try {
-    map_T_base =
-        toIsometry(tf_buffer_
-                       .lookupTransform(params_.map_frame, params_.base_frame, image.header.stamp,
-                                        ros::Duration(params_.tf_timeout_s))
-                       .transform);
+    map_T_base = toIsometry(common::lookupTransformWaiting(tf_buffer_, params_.map_frame,
+                                                           params_.base_frame, image.header.stamp,
+                                                           ros::Duration(params_.tf_timeout_s))
+                                .transform);
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(2.0, "dp_tracker: no pose of %s at the image's time: %s",
                       params_.base_frame.c_str(), e.what());
