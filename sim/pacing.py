@@ -6,8 +6,10 @@ from collections.abc import Callable
 
 
 class Pacer:
-    """Keeps sim time at `rate` x wall time (rate 0: as fast as possible). If the simulation
-    falls more than `max_lag_s` wall seconds behind, it stops trying to catch up (no bursts)."""
+    """Keeps sim time at `rate` x wall time (rate 0: as fast as possible). A lag of up to
+    `max_lag_s` wall seconds is made up by running flat out; of a longer one (a stall) only the
+    last `max_lag_s` is, the rest is given up (no long bursts). Giving up the whole lag instead
+    would put the run's real-time factor below `rate` after every hiccup of a busy machine."""
 
     def __init__(self, rate: float, max_lag_s: float = 0.25, clock: Callable[[], float] = time.monotonic,
                  sleep: Callable[[float], None] = time.sleep):
@@ -30,7 +32,7 @@ class Pacer:
         if due > now:
             self.sleep(due - now)
         elif now - due > self.max_lag_s:
-            self._wall0, self._sim0 = now, sim_s
+            self._wall0, self._sim0 = now - self.max_lag_s, sim_s
 
 
 class RtfMeter:

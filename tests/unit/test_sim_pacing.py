@@ -36,13 +36,28 @@ def test_rate_multiple_and_as_fast_as_possible():
     assert clock.slept == []
 
 
-def test_lagging_does_not_burst():
+def test_a_stall_is_made_up_by_max_lag_only():
+    clock = FakeClock()
+    pacer = Pacer(2.0, max_lag_s=0.25, clock=clock, sleep=clock.sleep)
+    clock.now += 2.0  # a long stall: 4 sim s due
+    pacer.wait(0.01)  # re-anchors 0.25 s behind instead of running 2 s flat out
+    assert clock.slept == [] and pacer.behind
+    pacer.wait(0.4)   # 0.39 sim s later: 0.195 wall s due, still inside the 0.25 s being made up
+    assert clock.slept == [] and pacer.behind
+    pacer.wait(0.6)   # 0.59 sim s: 0.295 wall s after the anchor, 0.045 s after now
+    assert clock.now == pytest.approx(102.045)
+    assert not pacer.behind
+
+
+def test_a_short_lag_is_made_up_in_full():
     clock = FakeClock()
     pacer = Pacer(1.0, max_lag_s=0.25, clock=clock, sleep=clock.sleep)
-    clock.now += 2.0  # a long stall
-    pacer.wait(0.01)  # re-anchors instead of running 2 s flat out
-    pacer.wait(0.11)
-    assert clock.now == pytest.approx(102.1)
+    pacer.wait(1.0)
+    clock.now += 0.2  # a hiccup: the next 0.2 sim s are already due
+    pacer.wait(1.2)
+    assert clock.now == pytest.approx(101.2)
+    pacer.wait(1.3)   # back on the original schedule
+    assert clock.now == pytest.approx(101.3)
 
 
 def test_rtf_meter():
