@@ -103,8 +103,23 @@ ScanStats OccupancyMapper::insertScan(const Scan& scan, const Eigen::Isometry3d&
         if (first_time(k)) free_list_.push_back(k);
     if (!e.hit && first_time(e.key)) free_list_.push_back(e.key);  // the beam went through it
   }
-  for (const auto& k : free_list_) tree_->updateNode(k, false, true);
-  for (const auto& k : occ_list_) tree_->updateNode(k, true, true);
+  // Most voxels of a scan are already clamped the way the scan pushes them (the free space
+  // around the Rover, the walls it sees again): OctoMap's updateNode then only searches the tree
+  // to find that and changes nothing. The keys known to be clamped skip that search; the map is
+  // the same voxel for voxel (test_mapper: ClampedKeysLeaveTheMapAsOctomapMakesIt).
+  const float min_log = tree_->getClampingThresMinLog(), max_log = tree_->getClampingThresMaxLog();
+  for (const auto& k : free_list_) {
+    if (clamped_free_.count(k) != 0) continue;
+    const octomap::OcTreeNode* n = tree_->updateNode(k, false, true);
+    clamped_occupied_.erase(k);
+    if (n != nullptr && n->getLogOdds() <= min_log) clamped_free_.insert(k);
+  }
+  for (const auto& k : occ_list_) {
+    if (clamped_occupied_.count(k) != 0) continue;
+    const octomap::OcTreeNode* n = tree_->updateNode(k, true, true);
+    clamped_free_.erase(k);
+    if (n != nullptr && n->getLogOdds() >= max_log) clamped_occupied_.insert(k);
+  }
 
   // Project the changed voxels' columns into the grid (slab at the sensor's height).
   const double zs = o.z();

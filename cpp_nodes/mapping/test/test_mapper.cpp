@@ -191,6 +191,65 @@ TEST(MapperGrid, OccupiedCellIsClearedByLaterRaysThroughIt) {
   EXPECT_EQ(cellAt(m.grid(), 3.02, 0.02), sm::kOccupied);
 }
 
+// The clamped-key shortcut of insertScan against OctoMap's own update of the same scans
+// (insertPointCloud: each voxel once per scan, hits not also cleared): every leaf the same.
+// A box appears, stays long enough for its faces to clamp occupied and goes again, so voxels
+// go clamped free -> occupied -> clamped occupied -> free; the Rover drives and turns.
+TEST(MapperInsert, ClampedKeysLeaveTheMapAsOctomapMakesIt) {
+  const auto without_box = sm::testing::defaultArena();
+  sm::MapperConfig cfg;
+  sm::OccupancyMapper m(cfg);
+  octomap::OcTree ref(cfg.resolution_m);
+  ref.setProbHit(cfg.prob_hit);
+  ref.setProbMiss(cfg.prob_miss);
+  ref.setClampingThresMin(cfg.clamp_min);
+  ref.setClampingThresMax(cfg.clamp_max);
+  ref.setOccupancyThres(cfg.occupancy_threshold);
+  auto box_world = without_box;
+  box_world.addBox(2.0, 3.0, 0.6, 0.6);
+  for (int k = 0; k < 60; ++k) {
+    const auto& w = (k >= 15 && k < 40) ? box_world : without_box;
+    const double x = 1.0 + 0.05 * k, y = 1.2 + 0.02 * k, yaw = 0.11 * k;
+    const sm::Scan scan = scanOf(w, x, y, yaw);
+    const Eigen::Isometry3d pose = planarPose(x, y, 0.2, yaw);
+    m.insertScan(scan, pose);
+    octomap::Pointcloud cloud;  // the end points as insertScan computes them, to the bit
+    for (size_t i = 0; i < scan.ranges.size(); ++i) {
+      const double r = scan.ranges[i];
+      ASSERT_TRUE(std::isfinite(r));  // the arena is closed: every beam hits
+      const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+      const Eigen::Vector3d e =
+          pose.translation() +
+          pose.linear() * Eigen::Vector3d(std::cos(a) * r, std::sin(a) * r, 0.0);
+      cloud.push_back(static_cast<float>(e.x()), static_cast<float>(e.y()),
+                      static_cast<float>(e.z()));
+    }
+    const Eigen::Vector3d o = pose.translation();
+    ref.insertPointCloud(cloud,
+                         octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                          static_cast<float>(o.z())),
+                         -1.0, true);
+    if (k == 39) {
+      EXPECT_TRUE(occupiedWithinCell(m.grid(), 2.0, 2.7));  // the box's south face
+    }
+  }
+  size_t leaves = 0, clamped = 0;
+  for (auto it = ref.begin_leafs(); it != ref.end_leafs(); ++it) {
+    const octomap::OcTreeNode* n = m.tree().search(it.getKey());
+    ASSERT_NE(n, nullptr);
+    EXPECT_EQ(n->getLogOdds(), it->getLogOdds());
+    ++leaves;
+    clamped += it->getLogOdds() <= ref.getClampingThresMinLog() ||
+               it->getLogOdds() >= ref.getClampingThresMaxLog();
+  }
+  size_t mine = 0;
+  for (auto it = m.tree().begin_leafs(); it != m.tree().end_leafs(); ++it) ++mine;
+  EXPECT_EQ(mine, leaves);
+  EXPECT_GT(leaves, 10000u);
+  EXPECT_GT(clamped, leaves / 2);                        // the shortcut was taken
+  EXPECT_FALSE(occupiedWithinCell(m.grid(), 2.0, 2.7));  // the box went: cleared again
+}
+
 TEST(MapIo, SaveLoadRoundTripIsIdentical) {
   const auto world = sm::testing::defaultArena();
   sm::OccupancyMapper m(sm::MapperConfig{});
