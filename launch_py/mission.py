@@ -25,7 +25,7 @@ from sar_common.procs import stop_group
 RUNS = REPO / "runs"
 VENV_PYTHON = REPO / ".venv" / "bin" / "python"
 RVIZ_CONFIG = REPO / "launch_py" / "rviz" / "mission.rviz"
-DEFAULT_RATE = 2.0  # sim seconds per wall second (docs/mission.md: how it was chosen)
+DEFAULT_RATE = 2.5  # sim seconds per wall second (docs/mission.md: how it was chosen)
 
 # what a replay and the report need; camera images are left out (the trackers' estimates are in),
 # and so is /clock: `rosbag play --clock` publishes it from the messages' times (a recorded one
