@@ -34,8 +34,7 @@ def _median(values):
 def _median_per_process(rows: list[dict]) -> dict:
     """Each process's median CPU s per sim s over the runs (0 in a run it was not in)."""
     names = {k for row in rows for k in row}
-    med = {k: _median([row.get(k, 0.0) for row in rows]) for k in names}
-    return dict(sorted(med.items(), key=lambda kv: -kv[1]))
+    return {k: _median([row.get(k, 0.0) for row in rows]) for k in names}
 
 
 def run() -> dict:
@@ -62,13 +61,12 @@ def run() -> dict:
             r = {"outcome": f"no report (exit {rc})"}
         r["bench_wall_s"] = round(time.monotonic() - t0, 1)
         if r.get("wall_time_s") and r.get("startup_wall_s") is not None:
-            # the report's window (take-off to the end) on this clock; the launcher's own start
-            # (interpreter and imports, before its wall clock starts) is not in startup_wall_s
+            # the report's window (take-off to the end) on this clock; startup_wall_s counts from
+            # the launcher's own clock, started after its imports, so the window opens < 1 s early
             t_a = t0 + r["startup_wall_s"]
             per = cpu.window(t_a, t_a + r["wall_time_s"])
             r["cpu_s_per_sim_s"] = round(sum(per.values()) / r["sim_time_s"], 3)
-            r["cpu_per_process"] = {k: round(v / r["sim_time_s"], 4)
-                                    for k, v in sorted(per.items(), key=lambda kv: -kv[1])}
+            r["cpu_per_process"] = {k: round(v / r["sim_time_s"], 4) for k, v in per.items()}
         reports[seed] = r
     done = [r for r in reports.values() if r.get("outcome") == "complete"]
     errors = [p["estimate_error_m"] for r in reports.values() for p in r.get("persons", [])

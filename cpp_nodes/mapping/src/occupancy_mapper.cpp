@@ -108,18 +108,19 @@ ScanStats OccupancyMapper::insertScan(const Scan& scan, const Eigen::Isometry3d&
   // to find that and changes nothing. The keys known to be clamped skip that search; the map is
   // the same voxel for voxel (test_mapper: ClampedKeysLeaveTheMapAsOctomapMakesIt).
   const float min_log = tree_->getClampingThresMinLog(), max_log = tree_->getClampingThresMaxLog();
-  for (const auto& k : free_list_) {
-    if (clamped_free_.count(k) != 0) continue;
-    const octomap::OcTreeNode* n = tree_->updateNode(k, false, true);
-    clamped_occupied_.erase(k);
-    if (n != nullptr && n->getLogOdds() <= min_log) clamped_free_.insert(k);
-  }
-  for (const auto& k : occ_list_) {
-    if (clamped_occupied_.count(k) != 0) continue;
-    const octomap::OcTreeNode* n = tree_->updateNode(k, true, true);
-    clamped_free_.erase(k);
-    if (n != nullptr && n->getLogOdds() >= max_log) clamped_occupied_.insert(k);
-  }
+  auto update = [&](const octomap::OcTreeKey& k, bool occupied) {
+    const auto known = clamped_.find(k);
+    if (known != clamped_.end() && known->second == occupied) return;
+    const octomap::OcTreeNode* n = tree_->updateNode(k, occupied, true);
+    const bool at_bound =
+        n != nullptr && (occupied ? n->getLogOdds() >= max_log : n->getLogOdds() <= min_log);
+    if (at_bound)
+      clamped_[k] = occupied;
+    else if (known != clamped_.end())
+      clamped_.erase(known);
+  };
+  for (const auto& k : free_list_) update(k, false);
+  for (const auto& k : occ_list_) update(k, true);
 
   // Project the changed voxels' columns into the grid (slab at the sensor's height).
   const double zs = o.z();

@@ -89,9 +89,9 @@ class OccupancyMapper {
   uint32_t stamp_ = 0;
   octomap::KeySet seen_;
   octomap::KeyRay ray_;
-  // voxels whose log-odds sit at the lower / upper clamping bound: a free / occupied update
-  // leaves them as they are (insertScan skips those updates)
-  octomap::KeySet clamped_free_, clamped_occupied_;
+  // voxels whose log-odds sit at a clamping bound: true the upper (occupied), false the lower
+  // (free); an update towards that bound leaves them as they are (insertScan skips it)
+  octomap::KeyBoolMap clamped_;
 };
 
 }  // namespace sar::mapping
