@@ -1,20 +1,19 @@
 """uav_offboard's failsafes against the simulated UAV (real-time simulator, MAVLink/UDP, the
 realistic mocap chain; tests/support/uav_offboard_rig.py): mocap thinned to 20 Hz → degraded
 within 1 s (then it lands: degraded_action land); mocap stopped → landing within 2 s; the
-offboard node killed (by pid) → the flight controller's own offboard-loss failsafe lands it; and
-take-off and landing with the UDP link losing 5 % of its packets (nftables in a network
-namespace the test creates). The mocap reaches the node through the test client's relay
+offboard node killed (by pid) → the flight controller's own offboard-loss failsafe lands it. All
+of it with the MAVLink link losing 5 % of its UDP packets both ways (everything in a network
+namespace the test creates, nftables; lossless where none can be made, and the loss test says
+why it skips). The mocap reaches the node through the test client's relay
 (tests/support/uav_offboard_client.py), which can thin or stop it. Times are sim time (the
 client's ROS clock), or the FC's own clock on the MAVLink tap."""
-import math
 import os
 import signal
 import time
 
 import pytest
 
-from tests.support import netns
-from tests.support.uav_offboard_rig import UavRig
+from tests.support.uav_offboard_rig import lossy_rig, udp_dropped
 
 PX4_AUTO_LAND = (4 << 16) | (6 << 24)
 
@@ -43,13 +42,8 @@ def wait_landed(rig, timeout_s=60.0):
 
 @pytest.fixture(scope="module")
 def rig(tmp_path_factory):
-    r = UavRig(tmp_path_factory.mktemp("uav_failsafes"), relay=True)
-    try:
-        r.start()
-        r.wait_ready()
+    with lossy_rig(tmp_path_factory.mktemp("uav_failsafes"), relay=True) as r:
         yield r
-    finally:
-        assert r.close() == []
 
 
 def test_mocap_at_20_hz_is_degraded_within_a_second_and_lands(rig):
@@ -111,32 +105,7 @@ def test_killing_the_offboard_node_lands_by_the_fc_failsafe(rig):
                    "respawned node connected")
 
 
-# --------------------------------------------------------------------------------- 5 % packet loss
-@pytest.fixture
-def lossy_netns():
-    with netns.lossy_netns(5) as ns:
-        yield ns
-
-
-def test_take_off_and_landing_with_5_percent_udp_loss(lossy_netns, tmp_path):
-    """Everything (master, simulator, mocap chain, offboard node, client) in one namespace whose
-    loopback drops 5 % of all UDP packets: the MAVLink link both ways (ROS and QTM are TCP)."""
-    ns = lossy_netns
-    r = UavRig(tmp_path, tap=False, prefix=netns.prefix(ns), env=netns.env())
-    try:
-        r.start()
-        r.wait_ready()
-        z0 = r.send(cmd="state")["truth"][2]
-        out = r.send(cmd="takeoff", altitude=2.0)
-        assert out["ok"], out
-        assert abs(out["truth"][2] - z0 - 2.0) < 0.1, out
-        site = (2.5, 1.5, 0.0)
-        out = r.send(cmd="land", site=list(site), timeout_s=180.0)
-        assert out["ok"], out
-        p = out["truth"]
-        assert math.hypot(p[0] - site[0], p[1] - site[1]) < 0.2 and p[2] < 0.1, out
-        dropped = netns.dropped(ns)
-        print(f"\n5 % UDP loss: {dropped} packets dropped by nftables during the flight")
-        assert dropped > 100
-    finally:
-        assert r.close() == []
+def test_every_flight_here_had_a_link_losing_5_percent_of_its_udp_packets(rig):
+    dropped = udp_dropped(rig)
+    print(f"\n5 % UDP loss: {dropped} packets dropped by nftables in this module's flights")
+    assert dropped > 300

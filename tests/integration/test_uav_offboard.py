@@ -1,15 +1,17 @@
 """uav_offboard against the simulated UAV (the pybullet simulator at real time, its PX4-like flight
 controller behind MAVLink/UDP, the realistic mocap through the simulated QTM, the Qualisys bridge
 and the splitter; tests/support/uav_offboard_rig.py). A MAVLink tap between the node and the FC
-records the traffic: what the FC was sent is checked there. Ground truth is the simulator's
-(/sim/ground_truth/uav1, tests only). Bounds are in sim time or on the FC's own clock."""
+records the traffic: what the FC was sent is checked there. The link loses 5 % of its UDP
+packets both ways (a network namespace the test creates; lossless where none can be made).
+Ground truth is the simulator's (/sim/ground_truth/uav1, tests only). Bounds are in sim time or
+on the FC's own clock."""
 import math
 import statistics
 import time
 
 import pytest
 
-from tests.support.uav_offboard_rig import UavRig
+from tests.support.uav_offboard_rig import lossy_rig, udp_dropped
 
 ZONE = ((0.3, 6.2), (2.0, 7.7))          # the visionen world's no-fly zone [m, map]
 SITE = (3.0, 1.2, 0.0)                   # clear floor: 1 m from the Rover, off every box
@@ -21,13 +23,8 @@ def in_zone(x, y):
 
 @pytest.fixture(scope="module")
 def rig(tmp_path_factory):
-    r = UavRig(tmp_path_factory.mktemp("uav_offboard"))
-    try:
-        r.start()
-        r.wait_ready()
+    with lossy_rig(tmp_path_factory.mktemp("uav_offboard")) as r:
         yield r
-    finally:
-        assert r.close() == []
 
 
 def test_take_off_refused_setpoints_supply_signal_and_landing_at_a_site(rig):
@@ -91,3 +88,9 @@ def test_take_off_refused_setpoints_supply_signal_and_landing_at_a_site(rig):
     print(f"\nmocap age on arrival (FC clock): median {med * 1e3:.1f} ms, p95 {p95 * 1e3:.1f} ms, "
           f"{len(odo)} ODOMETRY")
     assert -0.03 < med < 0.04 and p95 < 0.08
+
+
+def test_the_link_lost_5_percent_of_its_udp_packets(rig):
+    dropped = udp_dropped(rig)
+    print(f"\n5 % UDP loss: {dropped} packets dropped by nftables")
+    assert dropped > 100

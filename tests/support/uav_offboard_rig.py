@@ -11,11 +11,13 @@ import socket
 import subprocess
 import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 os.environ.setdefault("MAVLINK20", "1")
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
+from tests.support import netns  # noqa: E402
 from tests.support.launch import LaunchProc  # noqa: E402
 from tests.support.procs import REPO, VENV_PYTHON, RosMaster, free_port, stop_process  # noqa: E402
 from tests.support.uav_pilot import free_udp_port  # noqa: E402
@@ -27,15 +29,21 @@ class MavlinkTap:
     The FC sends to `fc_side_port` (its companion port); the node sends to `node_side_port` (its
     fcu_url's remote). Records (wall time, direction, message) with direction "to_fc"/"from_fc"."""
 
-    def __init__(self, fc_port: int, node_port: int):
+    def __init__(self, fc_port: int, node_port: int, ns: str | None = None):
+        """`ns`: relay inside that network namespace (tests/support/netns.py), its own hop lossless."""
         self.fc_addr = ("127.0.0.1", fc_port)
         self.node_addr = ("127.0.0.1", node_port)
-        self.fc_side = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.fc_side.bind(("127.0.0.1", 0))
-        self.node_side = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.node_side.bind(("127.0.0.1", 0))
+
+        def pair():
+            socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
+            for s in socks:
+                s.bind(("127.0.0.1", 0))
+            return socks
+        self.fc_side, self.node_side = netns.sockets_in(ns, pair) if ns else pair()
         self.fc_side_port = self.fc_side.getsockname()[1]
         self.node_side_port = self.node_side.getsockname()[1]
+        if ns:
+            netns.exempt(ns, (self.fc_side_port, self.node_side_port))
         self.lock = threading.Lock()
         self.records: list[tuple[float, str, object]] = []
         self.parsers = {"to_fc": mavlink.MAVLink(None), "from_fc": mavlink.MAVLink(None)}
@@ -82,11 +90,14 @@ class MavlinkTap:
 
 
 class UavRig:
-    def __init__(self, tmp: Path, *overrides: str, tap: bool = True, prefix: list[str] | None = None,
-                 env: dict | None = None, relay: bool = False):
+    def __init__(self, tmp: Path, *overrides: str, tap: bool = True, ns: str | None = None,
+                 relay: bool = False):
+        """`ns`: everything (launch, client, tap) in that network namespace (tests/support/netns.py)."""
         self.tmp = Path(tmp)
         fc_port, node_port = free_udp_port(), free_udp_port()
-        self.tap = MavlinkTap(fc_port, node_port) if tap else None
+        self.ns = ns
+        self.tap = MavlinkTap(fc_port, node_port, ns) if tap else None
+        prefix, env = (netns.prefix(ns), netns.env()) if ns else (None, None)
         companion = self.tap.fc_side_port if tap else node_port
         remote = self.tap.node_side_port if tap else fc_port
         args = [f"qtm_port:={free_port()}", f"fc_port:={fc_port}", f"offboard_port:={companion}",
@@ -165,3 +176,27 @@ class UavRig:
         if self.tap is not None:
             self.tap.close()
         return self.launch.close()
+
+
+@contextmanager
+def lossy_rig(tmp: Path, *overrides: str, loss_percent: int = 5, **kw):
+    """A started, ready rig whose MAVLink link loses `loss_percent` % of its UDP packets both ways
+    (everything in a network namespace, tests/support/netns.py); where no namespace can be made, a
+    lossless one with the reason in `rig.no_loss_because`. Asserts that nothing is left running."""
+    with netns.lossy_netns(loss_percent, skip=False) as ns:
+        rig = UavRig(tmp, *overrides, ns=ns, **kw)
+        rig.no_loss_because = netns.why_not[0]
+        try:
+            rig.start()
+            rig.wait_ready()
+            yield rig
+        finally:
+            assert rig.close() == []
+
+
+def udp_dropped(rig: UavRig) -> int:
+    """UDP packets the rig's namespace has dropped so far; skips the calling test without one."""
+    if rig.ns is None:
+        import pytest
+        pytest.skip(f"flown without loss: {rig.no_loss_because}")
+    return netns.dropped(rig.ns)
