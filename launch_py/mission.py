@@ -29,12 +29,13 @@ DEFAULT_RATE = 2.5  # sim seconds per wall second (docs/mission.md: how it was c
 
 # what a replay and the report need; camera images are left out (the trackers' estimates are in),
 # and so is /clock: `rosbag play --clock` publishes it from the messages' times (a recorded one
-# would be played beside it), and at 100 Hz it was a tenth of what the recorder wrote
+# would be played beside it), and at 100 Hz it was a tenth of what the recorder wrote. Ground
+# truth is the one message per sample of every body (/sim/ground_truth), not a topic per body.
 RECORD_TOPICS = [
     "/tf", "/tf_static", "/rosout_agg",
     "/mission/.*", "/rover1/agent_state", "/uav1/agent_state", "/rover1/command", "/uav1/command",
     "/rover1/dp_state", "/uav1/dp_state", "/rover1/dp_detections", "/uav1/dp_detections",
-    "/sim/ground_truth/.*", "/sim/collisions", "/sim/rtf",
+    "/sim/ground_truth", "/sim/collisions", "/sim/rtf",
     "/rover1/scan", "/rover1/wheel_odom", "/rover1/imu", "/rover1/mocap/odom", "/uav1/mocap/visual_odometry",
     "/rover1/odometry/filtered", "/rover1/odometry/map", "/uav1/odom", "/uav1/fc_state",
     "/rover1/map", "/rover1/global_costmap/costmap", "/uav1/costmap",

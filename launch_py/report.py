@@ -44,7 +44,11 @@ def read_bag(path: str | Path) -> dict:
                 if msg.detail and msg.detail != last:
                     d["agent_events"].append((stamp, msg.name, msg.detail))
                 last_detail[msg.name] = msg.detail
-            elif topic.startswith("/sim/ground_truth/"):
+            elif topic == "/sim/ground_truth":   # every body in one message (TFMessage)
+                for tf in msg.transforms:
+                    p, t_s = tf.transform.translation, tf.header.stamp.to_sec()
+                    d["truth"].setdefault(tf.child_frame_id, []).append((t_s, p.x, p.y, p.z))
+            elif topic.startswith("/sim/ground_truth/"):   # one Odometry per body (bags before 2026-12-25)
                 p = msg.pose.pose.position
                 d["truth"].setdefault(topic.rsplit("/", 1)[1], []).append((stamp, p.x, p.y, p.z))
             elif topic in est_topics:

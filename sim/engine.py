@@ -24,7 +24,7 @@ from sim.bullet import BulletClient
 from sim.camera import BulletScene, CameraModel, Photometric, RayCaster, quat_to_matrix
 from sim.camera_worker import CameraWorker
 from sim.lidar import Lidar, LidarParams
-from sim.outputs import ImageOut, ImuOut, OdomOut, ScanOut, StaticTransform
+from sim.outputs import ImageOut, ImuOut, OdomOut, PosesOut, ScanOut, StaticTransform
 from sim.person_driver import PersonDriver
 from sim.persons import PersonBody
 from sim.plugins import SimPlugin, load_plugin_class
@@ -486,11 +486,16 @@ class Simulator:
             self.step()
 
     def _sample_ground_truth(self, t_s: float) -> None:
+        """Each body's pose and twist on /sim/ground_truth/<body>, and every pose in one message on
+        /sim/ground_truth (what the mission records: one message a sample, not one per body)."""
+        poses = []
         for name in self.ground_truth_bodies:
             pos, orn = self.body_pose(name)
             lin, ang = self.body_twist(name)
             self.emit(OdomOut(f"/sim/ground_truth/{name}", t_s, "map", name, pos, orn, lin, ang,
                               (0.0,) * 6, (0.0,) * 6))
+            poses.append((name, pos, orn))
+        self.emit(PosesOut("/sim/ground_truth", t_s, "map", poses))
 
     def close(self) -> None:
         for plugin in self.plugins:

@@ -45,6 +45,15 @@ class OdomOut:
 
 
 @dataclass
+class PosesOut:
+    """The poses of several bodies at one instant (the ground truth of every body, one message)."""
+    topic: str
+    stamp_s: float
+    frame_id: str
+    poses: list  # [(child frame = body name, (x, y, z), (x, y, z, w))]
+
+
+@dataclass
 class ImuOut:
     topic: str
     stamp_s: float

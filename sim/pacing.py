@@ -57,3 +57,24 @@ class RtfMeter:
 
     def overall(self, sim_s: float) -> float:
         return sim_s / max(1e-9, self.clock() - self._wall0)
+
+
+class ClockSchedule:
+    """When the simulator publishes /clock: every `1 / rate_hz` of sim time, and before any output
+    stamped later than the last /clock published, so that no subscriber receives a message from
+    its future. A camera frame, stamped at its capture and delivered later, needs none."""
+
+    def __init__(self, rate_hz: float):
+        self.period = 1.0 / rate_hz
+        self.next_s = 0.0   # the next /clock at the rate
+        self.last_s = 0.0   # the last /clock published
+
+    def due(self, t_s: float, outputs) -> bool:
+        """Whether /clock is published at `t_s`, before `outputs` (each with `stamp_s`); if it is,
+        the schedule counts it as published."""
+        if t_s + 1e-9 < self.next_s and all(out.stamp_s <= self.last_s + 1e-9 for out in outputs):
+            return False
+        self.last_s = t_s
+        while self.next_s <= t_s + 1e-9:
+            self.next_s += self.period
+        return True

@@ -9,7 +9,7 @@ from sar_msgs.msg import Collision
 from sensor_msgs.msg import CameraInfo, Image, Imu, LaserScan
 from tf2_msgs.msg import TFMessage
 
-from sim.outputs import CollisionOut, ImageOut, ImuOut, OdomOut, ScanOut, StaticTransform
+from sim.outputs import CollisionOut, ImageOut, ImuOut, OdomOut, PosesOut, ScanOut, StaticTransform
 
 _last_stamp: list = [None, None]   # (t_s, genpy.Time): the messages of one step share a stamp
 
@@ -89,6 +89,22 @@ def odometry(out: OdomOut, msg: Odometry | None = None) -> Odometry:
     ta.x, ta.y, ta.z = out.angular
     msg.pose.covariance = _diag6(out.pose_var)
     msg.twist.covariance = _diag6(out.twist_var)
+    return msg
+
+
+def poses(out: PosesOut, msg: TFMessage | None = None) -> TFMessage:
+    """A TFMessage of `out` (one TransformStamped per body; not for /tf); `msg`, a previous one of
+    the same topic, is refilled if it has as many bodies."""
+    if msg is None or len(msg.transforms) != len(out.poses):
+        msg = TFMessage(transforms=[TransformStamped() for _ in out.poses])
+    st = stamp(out.stamp_s)
+    for tf, (child, pos, orn) in zip(msg.transforms, out.poses, strict=True):
+        tf.header.stamp = st
+        tf.header.frame_id = out.frame_id
+        tf.child_frame_id = child
+        t, q = tf.transform.translation, tf.transform.rotation
+        t.x, t.y, t.z = pos
+        q.x, q.y, q.z, q.w = orn
     return msg
 
 

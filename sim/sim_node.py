@@ -31,8 +31,8 @@ from sar_common.rosparams import read_node_params  # noqa: E402
 from sar_common.simclock import COARSE_CLOCK, drop_clock_subscription  # noqa: E402
 from sim import ros_convert  # noqa: E402
 from sim.engine import SCHEMA_PATH, Simulator  # noqa: E402
-from sim.outputs import CollisionOut, ImageOut, ImuOut, OdomOut, ScanOut  # noqa: E402
-from sim.pacing import Pacer, RtfMeter  # noqa: E402
+from sim.outputs import CollisionOut, ImageOut, ImuOut, OdomOut, PosesOut, ScanOut  # noqa: E402
+from sim.pacing import ClockSchedule, Pacer, RtfMeter  # noqa: E402
 from sim.world import WorldError  # noqa: E402
 
 
@@ -79,8 +79,15 @@ class RosAdapter:
             elif isinstance(out, ScanOut):
                 self.pub(out.topic, LaserScan).publish(ros_convert.scan(out))
             elif isinstance(out, OdomOut):   # one message per topic, refilled (rospy serialises at publish)
-                msg = self._msgs[out.topic] = ros_convert.odometry(out, self._msgs.get(out.topic))
-                self.pub(out.topic, Odometry).publish(msg)
+                pub = self.pub(out.topic, Odometry)
+                if pub.subscribed:   # ground truth per body: for tests, nobody listens in a mission
+                    msg = self._msgs[out.topic] = ros_convert.odometry(out, self._msgs.get(out.topic))
+                    pub.publish(msg)
+            elif isinstance(out, PosesOut):
+                pub = self.pub(out.topic, TFMessage)
+                if pub.subscribed:
+                    msg = self._msgs[out.topic] = ros_convert.poses(out, self._msgs.get(out.topic))
+                    pub.publish(msg)
             elif isinstance(out, ImuOut):
                 msg = self._msgs[out.topic] = ros_convert.imu(out, self._msgs.get(out.topic))
                 self.pub(out.topic, Imu).publish(msg)
@@ -132,11 +139,10 @@ class RosAdapter:
 def run(sim: Simulator, adapter: RosAdapter) -> float:
     cfg = sim.cfg
     pacer, meter = Pacer(cfg["rate"]), RtfMeter()
-    clock_period = 1.0 / cfg["clock_rate_hz"]
     coarse_period = 1.0 / cfg["coarse_clock_rate_hz"] if cfg["coarse_clock_rate_hz"] > 0 else math.inf
     next_coarse = coarse_period   # after the one at t = 0 (below)
     rtf_period = 1.0 / cfg["rtf_rate_hz"]
-    next_clock = 0.0
+    schedule = ClockSchedule(cfg["clock_rate_hz"])
     timer = sim.timer
     clock = timer.clock
     batch_s = cfg["publish_batch_ms"] * 1e-3
@@ -160,18 +166,19 @@ def run(sim: Simulator, adapter: RosAdapter) -> float:
         sim.step()
         t = sim.time_s
         pacer.wait(t)
-        if adapter.outbox or t + 1e-9 >= next_clock:
+        if adapter.outbox or t + 1e-9 >= schedule.next_s:
             t0 = clock()
-            msg = ros_convert.clock(t)
-            adapter.clock_pub.publish(msg)
-            if t + 1e-9 >= next_coarse:
-                adapter.coarse_clock_pub.publish(msg)
-                next_coarse = max(next_coarse + coarse_period, t)
-            if t + 1e-9 >= next_rostime:   # this node's rospy time (drop_clock_subscription), at 10 Hz sim
-                rospy.rostime._set_rostime(msg.clock)
-                next_rostime = t + 0.1
-            while next_clock <= t + 1e-9:
-                next_clock += clock_period
+            # not before a camera frame, stamped at its capture 50 ms earlier (pacing.ClockSchedule):
+            # ~30 /clock a sim s fewer in a mission, each to 7 subscribers
+            if schedule.due(t, adapter.outbox):
+                msg = ros_convert.clock(t)
+                adapter.clock_pub.publish(msg)
+                if t + 1e-9 >= next_coarse:
+                    adapter.coarse_clock_pub.publish(msg)
+                    next_coarse = max(next_coarse + coarse_period, t)
+                if t + 1e-9 >= next_rostime:   # this node's rospy time (drop_clock_subscription), 10 Hz sim
+                    rospy.rostime._set_rostime(msg.clock)
+                    next_rostime = t + 0.1
             adapter.flush()
             # keeping its rate, the node sends at once; running behind it (rate 0: always), it
             # sends the messages of several steps together, at most publish_batch_ms after the first

@@ -4,7 +4,7 @@ seed: {default: -1, type: int, min: -1, doc: "seed of every noise and drift; -1 
 rate: {default: 1.0, type: float, min: 0.0, doc: "sim seconds per wall second: 1 = real time, 0 = as fast as possible"}
 physics_rate_hz: {default: 200.0, type: float, min: 50.0, max: 2000.0, doc: "fixed physics step = 1 / this"}
 solver_iterations: {default: 20, type: int, min: 1, max: 200, doc: "Bullet constraint solver iterations per step"}
-clock_rate_hz: {default: 100.0, type: float, min: 1.0, max: 2000.0, doc: "/clock publication rate in sim time (also before every sensor message)"}
+clock_rate_hz: {default: 100.0, type: float, min: 1.0, max: 2000.0, doc: "/clock publication rate in sim time (also before any message stamped later than the last /clock)"}
 coarse_clock_rate_hz: {default: 20.0, type: float, min: 0.0, max: 1000.0, doc: "rate of /clock_coarse, the same clock for nodes that need it only coarsely (sar_common/simclock.py) [Hz of sim time]; 0 = not published"}
 rtf_rate_hz: {default: 1.0, type: float, min: 0.1, max: 50.0, doc: "/sim/rtf publication rate in wall time"}
 publish_batch_ms: {default: 0.0, type: float, min: 0.0, max: 100.0, doc: "running behind its rate (rate 0: always), the node sends the messages of several steps in one write per subscriber, at most this long [ms of wall time] after the first of them; each write wakes the subscriber (a system call and a cross-core wake-up, ~50-80 us here), batches cut that cost for both sides. Keeping its rate it sends every step at once. 0 = every step (the default: batches also deliver /clock in bursts, and a node that maps a device clock onto ROS time, as the Qualisys bridge does, then sees ROS time up to a batch late)"}

@@ -41,10 +41,11 @@ def finish(p, timeout_s):
 def truth_at(bag_path, body, t):
     best = None
     with rosbag.Bag(str(bag_path)) as bag:
-        for _, msg, _ in bag.read_messages(topics=[f"/sim/ground_truth/{body}"]):
-            dt = abs(msg.header.stamp.to_sec() - t)
-            if best is None or dt < best[0]:
-                best = (dt, msg.pose.pose.position.x, msg.pose.pose.position.y)
+        for _, msg, _ in bag.read_messages(topics=["/sim/ground_truth"]):   # every body, one TFMessage
+            for tf in msg.transforms:
+                dt = abs(tf.header.stamp.to_sec() - t)
+                if tf.child_frame_id == body and (best is None or dt < best[0]):
+                    best = (dt, tf.transform.translation.x, tf.transform.translation.y)
     return best
 
 
@@ -89,7 +90,7 @@ def test_mission_completes_and_reports(tmp_path):
     # the estimate error against the bag's ground truth at the rescue time
     bag = out / "mission.bag"
     info = subprocess.run(["rosbag", "info", str(bag)], stdout=subprocess.PIPE, text=True)
-    assert info.returncode == 0 and "/mission/state" in info.stdout and "/sim/ground_truth/" in info.stdout
+    assert info.returncode == 0 and "/mission/state" in info.stdout and "/sim/ground_truth " in info.stdout
     for color, rec in persons.items():
         t = rec["rescued_at_s"] + r["mission_start_s"]
         dt, x, y = truth_at(bag, f"person_{color}", t)

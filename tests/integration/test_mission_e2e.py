@@ -26,9 +26,11 @@ pytestmark = pytest.mark.skipif(os.environ.get("SAR_MISSION_E2E") == "0" or not 
 
 
 def truth_track(bag_path, body):
+    """The body's true path from the bag: /sim/ground_truth, every body's pose in one TFMessage."""
     with rosbag.Bag(str(bag_path)) as bag:
-        return [(m.header.stamp.to_sec(), m.pose.pose.position.x, m.pose.pose.position.y)
-                for _, m, _ in bag.read_messages(topics=[f"/sim/ground_truth/{body}"])]
+        return [(tf.header.stamp.to_sec(), tf.transform.translation.x, tf.transform.translation.y)
+                for _, m, _ in bag.read_messages(topics=["/sim/ground_truth"])
+                for tf in m.transforms if tf.child_frame_id == body]
 
 
 def test_whole_mission_default_world(tmp_path):

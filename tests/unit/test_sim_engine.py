@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sim.engine import Simulator, config
-from sim.outputs import ImageOut, ImuOut, OdomOut, ScanOut
+from sim.outputs import ImageOut, ImuOut, OdomOut, PosesOut, ScanOut
 from sim.world import load_world, parse_world
 
 
@@ -77,13 +77,19 @@ def test_sensors_fire_at_their_rates_in_sim_time():
     expected = {"/rover1/scan": (10, ScanOut), "/rover1/camera": (15, ImageOut),
                 "/rover1/wheel_odom": (50, OdomOut),
                 "/rover1/imu": (100, ImuOut), "/sim/ground_truth/rover1": (50, OdomOut),
-                "/sim/ground_truth/person_blue": (50, OdomOut)}
+                "/sim/ground_truth/person_blue": (50, OdomOut), "/sim/ground_truth": (50, PosesOut)}
     for topic, (rate, kind) in expected.items():
         outs = rec.by_topic[topic]
         assert all(isinstance(o, kind) for o in outs)
         stamps = np.array([o.stamp_s for o in outs])
         assert len(outs) == pytest.approx(2.0 * rate + 1, abs=1), topic
         assert np.mean(np.diff(stamps)) == pytest.approx(1.0 / rate, rel=0.02), topic
+    # the one message of every body: the same sample as each body's own
+    every_body, blue = rec.by_topic["/sim/ground_truth"], rec.by_topic["/sim/ground_truth/person_blue"]
+    for every, one in zip(every_body, blue, strict=True):
+        assert [name for name, _, _ in every.poses] == sim.ground_truth_bodies
+        name, pos, orn = every.poses[sim.ground_truth_bodies.index("person_blue")]
+        assert every.stamp_s == one.stamp_s and pos == one.position and orn == one.orientation
     img = rec.by_topic["/rover1/camera"][0]
     assert img.bgr.shape == (240, 320, 3) and img.bgr.dtype == np.uint8 and img.frame_id == "rover1/camera"
 

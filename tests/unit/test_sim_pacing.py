@@ -1,7 +1,7 @@
 """Locking sim time to wall time and measuring the real-time factor, on a fake clock."""
 import pytest
 
-from sim.pacing import Pacer, RtfMeter
+from sim.pacing import ClockSchedule, Pacer, RtfMeter
 
 
 class FakeClock:
@@ -70,3 +70,39 @@ def test_rtf_meter():
     assert meter.overall(12.0) == pytest.approx(4.0)
     with pytest.raises(ValueError):
         Pacer(-1.0)
+
+
+# ------------------------------------------------------------------------------ /clock's schedule
+class _Out:
+    def __init__(self, stamp_s):
+        self.stamp_s = stamp_s
+
+
+def test_clock_at_its_rate_and_before_a_message_stamped_after_the_last_one():
+    s = ClockSchedule(100.0)
+    assert s.due(0.005, [])                       # the first step: the rate's first tick (t = 0)
+    assert not s.due(0.0075, [])                  # between ticks, nothing to publish
+    assert not s.due(0.0075, [_Out(0.004)])       # a frame stamped before the last /clock: none needed
+    assert s.due(0.0085, [_Out(0.0085)])          # a message stamped now: /clock first
+    assert not s.due(0.009, [_Out(0.0085)])
+    assert s.due(0.010, [])                       # the rate's tick (0.01) is not moved by the extra one
+    assert not s.due(0.015, [])
+    assert s.due(0.020, [])
+
+
+def test_the_simulator_never_sends_a_message_stamped_after_the_clock_and_no_extra_clock_for_frames():
+    from sim.engine import Simulator, config
+    outs = []
+    with Simulator(config(), sink=outs.append) as sim:
+        sched, clocks, last, off_grid_frames = ClockSchedule(sim.cfg["clock_rate_hz"]), 0, 0.0, 0
+        for _ in range(600):   # 3 s
+            outs.clear()
+            sim.step()
+            t = sim.time_s
+            on_grid = t + 1e-9 >= sched.next_s
+            if sched.due(t, outs):
+                clocks, last = clocks + 1, t
+            off_grid_frames += sum(1 for o in outs if not on_grid and o.topic.endswith("/camera"))
+            assert all(o.stamp_s <= last + 1e-9 for o in outs), [(o.topic, o.stamp_s, last) for o in outs]
+    assert off_grid_frames > 10        # frames were delivered between the rate's ticks ...
+    assert clocks == 301               # ... and cost no /clock of their own (ticks 0, 0.01 ... 3.0)
