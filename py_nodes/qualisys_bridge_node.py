@@ -1,7 +1,9 @@
 """qualisys_bridge: streams 6D bodies from a QTM host (the simulator's QTM server or a real QTM;
 only the address differs) with the official qtm-rt SDK and publishes every frame as
 sar_msgs/MocapFrame. Reconnects when the link drops, and logs it. header.stamp is by default QTM's
-capture time mapped onto the ROS clock (py_nodes/qualisys/clock_sync.py)."""
+capture time mapped onto the ROS clock (py_nodes/qualisys/clock_sync.py). With `split: true` it
+also routes the bodies to the agents, as qualisys_data_split does (py_nodes/qualisys/split_ros.py,
+its parameters in `split_params`): the launch profiles' way, one process and no 100 Hz hop."""
 import logging
 
 import genpy
@@ -11,6 +13,7 @@ from sar_msgs.msg import MocapBody, MocapFrame
 
 from py_nodes.qualisys.client import ClientConfig, FrameSample, QtmStreamClient
 from py_nodes.qualisys.clock_sync import ClockSync, ClockSyncConfig
+from py_nodes.qualisys.split_ros import SplitOutput, split_params
 from sar_common.ros_publish import StreamPublisher
 from sar_common.rosparams import read_node_params
 from sar_common.simclock import init_node
@@ -41,6 +44,7 @@ def main() -> None:
         sync = ClockSync(ClockSyncConfig(window_s=p.sync_window_s, envelope_quantile=p.sync_envelope_quantile,
                                          reset_jump_s=p.sync_reset_jump_s,
                                          capture_latency_s=p.capture_latency_s))
+        split = SplitOutput(split_params(p.split_params)) if p.split else None
     except ValueError as err:
         rospy.logfatal(f"bad parameters: {err}")
         raise SystemExit(2) from err
@@ -66,13 +70,17 @@ def main() -> None:
             stamp = genpy.Time(us // 1_000_000, (us % 1_000_000) * 1000)
         else:
             stamp = received
-        pub.publish(to_msg(frame, stamp, p.frame_id))
+        if split is not None:
+            split.publish(frame.bodies, stamp, frame.frame_number)
+        if split is None or pub.get_num_connections():   # the frame itself only for a listener
+            pub.publish(to_msg(frame, stamp, p.frame_id))
 
     config = ClientConfig(host=p.host, port=p.port, version=p.version, stream_rate_hz=p.stream_rate_hz,
                           connect_timeout_s=p.connect_timeout_s, reconnect_delay_s=p.reconnect_delay_s,
                           stall_timeout_s=p.stall_timeout_s)
     client = QtmStreamClient(config, on_frame, log=lambda level, text: _LOG.get(level, rospy.loginfo)(text))
-    rospy.loginfo(f"qualisys_bridge: QTM at {p.host}:{p.port} -> {p.frame_topic}")
+    rospy.loginfo(f"qualisys_bridge: QTM at {p.host}:{p.port} -> {p.frame_topic}"
+                  + (f", split: {split.describe()}" if split else ""))
     client.start()
     rospy.on_shutdown(client.stop)
     rospy.spin()

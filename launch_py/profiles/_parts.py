@@ -84,17 +84,19 @@ def sim_nodes(a) -> list[Node]:
     ]
 
 
+MOCAP_NODE = "qualisys_bridge"   # ready = motion capture flows to the agents' topics
+
+
 def base_nodes(a, after: list[str] | None = None) -> list[Node]:
-    """Base Station: the Qualisys bridge and the splitter that routes bodies to the agents."""
+    """Base Station: the Qualisys bridge, which also routes the bodies to the agents (`split`: the
+    work of qualisys_data_split in the bridge's process, without a 100 Hz hop between two; the
+    splitter's own node remains for a frame topic from elsewhere, e.g. a bag)."""
     return [
-        Node("qualisys_bridge", py="py_nodes/qualisys_bridge_node.py", ns="/base", machine="base",
+        Node(MOCAP_NODE, py="py_nodes/qualisys_bridge_node.py", ns="/base", machine="base",
              schema="py_nodes/config/qualisys_bridge.yaml", after=list(after or []),
-             params={"host": a.qtm_host, "port": a.qtm_port}, ready=[topic("/base/qualisys/frame")],
-             respawn=True, respawn_delay_s=2.0),
-        Node("qualisys_data_split", py="py_nodes/qualisys_data_split_node.py", ns="/base", machine="base",
-             schema="py_nodes/config/qualisys_data_split.yaml", after=["qualisys_bridge"],
+             params={"host": a.qtm_host, "port": a.qtm_port, "split": True},
              ready=[topic("/rover1/mocap/odom"), topic("/uav1/mocap/visual_odometry")],
-             respawn=True, respawn_delay_s=1.0),
+             respawn=True, respawn_delay_s=2.0),
     ]
 
 

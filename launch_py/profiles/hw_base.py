@@ -3,11 +3,11 @@ and the mission state machine; starts the master the Rover and the UAV join:
     ROS_IP=<base ip> ./sar launch hw_base qtm_host:=<QTM host> --machine base --master-port 11311
 then, on the same host: ./sar cmd takeoff, ./sar cmd search."""
 from launch_py.model import Profile
-from launch_py.profiles._parts import BASE_ARGS, MISSION_ARGS, base_nodes, mission_nodes
+from launch_py.profiles._parts import BASE_ARGS, MISSION_ARGS, MOCAP_NODE, base_nodes, mission_nodes
 
 
 def build(a) -> list:
-    return base_nodes(a) + mission_nodes(a, after=["qualisys_data_split"])
+    return base_nodes(a) + mission_nodes(a, after=[MOCAP_NODE])
 
 
 PROFILE = Profile(name="hw_base", doc="the real Base Station: Qualisys bridge + splitter + mission",

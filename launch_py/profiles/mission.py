@@ -11,6 +11,7 @@ from launch_py.profiles import uav as uav_profile
 from launch_py.profiles._parts import (
     BASE_ARGS,
     MISSION_ARGS,
+    MOCAP_NODE,
     SIM_ARGS,
     base_nodes,
     exploration_nodes,
@@ -52,7 +53,7 @@ def build(a) -> list:
     for group in (rover_profile.PROFILE.build(a), uav_profile.PROFILE.build(a)):
         for n in group:  # the agents' parts run once the simulator is up
             if n.name == "state_estimator" and a.localization_source == "mocap":
-                n.after = ["qualisys_data_split"]  # mocap flows before the map EKF starts
+                n.after = [MOCAP_NODE]  # mocap flows before the map EKF starts
             elif not n.after:
                 n.after = ["simulator"]
         agents.append(group)

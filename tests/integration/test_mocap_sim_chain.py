@@ -26,7 +26,7 @@ def test_each_agent_receives_mocap_at_100hz_from_the_simulator(tmp_path):
                     f"gcs_port:={free_port()}")
     try:
         m = lp.wait_output(r"master up at (\S+) ", 60)
-        lp.wait_output(r"/base/qualisys_data_split ready", 90)
+        lp.wait_output(r"/base/qualisys_bridge ready", 90)
         master = _attach(m.group(1), tmp_path / "clients")
         got = {}
         threads = [threading.Thread(target=lambda: got.__setitem__("rover", capture(

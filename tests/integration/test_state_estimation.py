@@ -49,7 +49,7 @@ def _pid(lp: LaunchProc, fqn: str) -> int:
 def test_mocap_pose_within_5cm_and_no_jump_after_a_dropout(tmp_path):
     lp, master = _launch(tmp_path, "mocap_topic:=/rover1/mocap/odom_relayed")
     try:
-        lp.wait_output(r"/base/qualisys_data_split ready", 90)
+        lp.wait_output(r"/base/qualisys_bridge ready", 90)
         est_pid, sim_pid = _pid(lp, "/rover1/state_estimator"), _pid(lp, "/sim/simulator")
         cpu0, sim0, wall0 = _cpu_s(est_pid), _cpu_s(sim_pid), time.monotonic()
         res = _drive(master, tmp_path, "--duration", "32", "--relay", "/rover1/mocap/odom",

@@ -39,7 +39,7 @@ def drive_and_map(tmp: Path, rate: float = 1.0, timeout_s: float = 900.0) -> dic
     clients = RosMaster(tmp / "clients")
     try:
         clients.uri = lp.wait_output(r"master up at (\S+) ", 60).group(1)
-        lp.wait_output(r"/base/qualisys_data_split ready", 180)
+        lp.wait_output(r"/base/qualisys_bridge ready", 180)
         lp.wait_output(r"/rover1/local_costmap ready", 180)
         t_sim0 = _sim_now(clients)
         done = tmp / "driven"

@@ -23,7 +23,7 @@ def test_mission_profile_has_every_part_once():
     trackers = sorted(n.fqn for n in nodes.values() if (n.ros_name or n.name) == "dp_tracker")
     assert trackers == ["/rover1/dp_tracker", "/uav1/dp_tracker"]
     assert nodes["mission"].resolved_params()["persons"] == 2
-    assert nodes["state_estimator"].after == ["qualisys_data_split"]
+    assert nodes["state_estimator"].after == ["qualisys_bridge"]
 
 
 def test_the_slow_nodes_run_on_the_coarse_clock_and_only_they():
@@ -33,8 +33,7 @@ def test_the_slow_nodes_run_on_the_coarse_clock_and_only_they():
     nodes = nodes_of("mission")
     coarse = {name for name, n in nodes.items() if n.remap.get("/clock") == "/clock_coarse"}
     assert coarse == set(COARSE_CLOCK_NODES) | {"slam"}   # SLAM mapping only (mocap localisation)
-    for name in ("rover_navigator", "mode_mux", "uav_agent", "uav_offboard", "qualisys_bridge",
-                 "qualisys_data_split"):
+    for name in ("rover_navigator", "mode_mux", "uav_agent", "uav_offboard", "qualisys_bridge"):
         assert "/clock" not in nodes[name].remap, name
     # SLAM owning map -> odom stamps it from a 20 Hz timer: the fine clock
     assert "/clock" not in nodes_of("mission", "localization_source:=slam")["slam"].remap
@@ -66,7 +65,7 @@ def test_hardware_profiles_swap_the_simulator_for_devices(name, devices, machine
 
 def test_hardware_base_profile():
     nodes = nodes_of("hw_base", "qtm_host:=10.0.0.5")
-    assert set(nodes) == {"qualisys_bridge", "qualisys_data_split", "mission"}
+    assert set(nodes) == {"qualisys_bridge", "mission"}
     assert nodes["qualisys_bridge"].resolved_params()["host"] == "10.0.0.5"
 
 

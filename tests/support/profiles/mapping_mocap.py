@@ -9,7 +9,7 @@ until the map EKF has its first mocap pose, map -> rover1/odom is the identity (
 at the odom origin), and scans inserted then would be mapped displaced by the start pose for good."""
 from launch_py.model import Arg, Profile, message
 from launch_py.profiles import estimation
-from launch_py.profiles._parts import MAPPING_ARGS, mapping_nodes
+from launch_py.profiles._parts import MAPPING_ARGS, MOCAP_NODE, mapping_nodes
 
 
 def build(a):
@@ -17,9 +17,9 @@ def build(a):
     for node in nodes:
         if node.name == "simulator":
             node.params["camera_rate_hz"] = a.camera_rate_hz
-        if node.name == "qualisys_data_split":
+        if node.name == MOCAP_NODE:
             node.ready = [message("/rover1/mocap/odom")]
-    return nodes + mapping_nodes(a, after=["state_estimator", "qualisys_data_split"])
+    return nodes + mapping_nodes(a, after=["state_estimator", MOCAP_NODE])
 
 
 PROFILE = Profile(

@@ -9,7 +9,7 @@ built. `camera_rate_hz` and `lidar_rate_hz` lower the Rover's sensors (unused he
 use them."""
 from launch_py.model import Arg, Node, Profile, message, topic
 from launch_py.profiles import uav
-from launch_py.profiles._parts import BASE_ARGS, SIM_ARGS, UAV_PLUGIN, base_nodes, sim_nodes
+from launch_py.profiles._parts import BASE_ARGS, MOCAP_NODE, SIM_ARGS, UAV_PLUGIN, base_nodes, sim_nodes
 
 
 def build(a):
@@ -20,13 +20,13 @@ def build(a):
             n.params["camera_rate_hz"] = a.camera_rate_hz
             n.params["lidar_rate_hz"] = a.lidar_rate_hz
             n.params["plugin_params"][UAV_PLUGIN]["camera_rate_hz"] = a.uav_camera_rate_hz
-        if n.name == "qualisys_data_split":
+        if n.name == MOCAP_NODE:
             n.ready = [message("/uav1/mocap/visual_odometry")]
     for n in uav.PROFILE.build(a):
         if n.name == "dp_tracker" and not a.tracker:
             continue
         if n.name == "uav_offboard":
-            n.after = ["qualisys_data_split"]
+            n.after = [MOCAP_NODE]
         if not n.after:
             n.after = ["simulator"]
         if n.name == "planner" and a.planner_standin:

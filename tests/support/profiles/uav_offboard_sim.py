@@ -5,6 +5,7 @@ world's no-fly map. For tests/integration/test_uav_offboard.py and test_uav_fail
 `camera_rate_hz` lowers the simulator's camera load (no camera is used here)."""
 from launch_py.model import Arg, Profile, message
 from launch_py.profiles._parts import (
+    MOCAP_NODE,
     SIM_ARGS,
     UAV_NAV_ARGS,
     UAV_OFFBOARD_ARGS,
@@ -22,9 +23,9 @@ def build(a):
         if node.name == "simulator":
             node.params["camera_rate_hz"] = a.camera_rate_hz
             node.params["plugin_params"][UAV_PLUGIN]["camera_rate_hz"] = a.camera_rate_hz
-        if node.name == "qualisys_data_split":
+        if node.name == MOCAP_NODE:
             node.ready = [message("/uav1/mocap/visual_odometry")]
-    return nodes + [offboard_node(a, after=["qualisys_data_split"])]
+    return nodes + [offboard_node(a, after=[MOCAP_NODE])]
 
 
 PROFILE = Profile(
