@@ -144,3 +144,11 @@ def test_outage_signal_and_bad_parameters(ros_master):
     assert "sync_reset_jump_s" in ros_master.procs.log("bad_sync")
     bad = ros_master.start_python("bad_split", SPLIT, "__name:=bad_split", "_mapping:={rover1: boat}")
     assert bad.wait(timeout=30) == 2
+    # the same work in the bridge (`split`): its parameters checked against the splitter's schema
+    bad = ros_master.start_python("bad_split_in_bridge", BRIDGE, "__name:=bad_split_in_bridge",
+                                  "_split:=true", "_split_params:={mapping: {rover1: boat}}")
+    assert bad.wait(timeout=30) == 2
+    bad = ros_master.start_python("unknown_split_param", BRIDGE, "__name:=unknown_split_param",
+                                  "_split:=true", "_split_params:={mappings: {rover1: rover}}")
+    assert bad.wait(timeout=30) == 2
+    assert "split_params: unknown parameter(s) ['mappings']" in ros_master.procs.log("unknown_split_param")
