@@ -120,11 +120,6 @@ class FastPublisher:
             self._list = list(self._writers.values())
         return self._list
 
-    @property
-    def subscribed(self) -> bool:
-        """Someone is connected (a message published now would be sent)."""
-        return bool(self._connections())
-
     def _serialise(self, msg) -> bytes | None:
         """The message as it goes on the wire, None without subscribers."""
         if not self._connections():

@@ -78,22 +78,24 @@ class RosAdapter:
                 self.pub(out.topic + "/camera_info", CameraInfo).publish(info)
             elif isinstance(out, ScanOut):
                 self.pub(out.topic, LaserScan).publish(ros_convert.scan(out))
-            elif isinstance(out, OdomOut):   # one message per topic, refilled (rospy serialises at publish)
-                pub = self.pub(out.topic, Odometry)
-                if pub.subscribed:   # ground truth per body: for tests, nobody listens in a mission
-                    msg = self._msgs[out.topic] = ros_convert.odometry(out, self._msgs.get(out.topic))
-                    pub.publish(msg)
+            elif isinstance(out, OdomOut):
+                self._refill(out, Odometry, ros_convert.odometry)
             elif isinstance(out, PosesOut):
-                pub = self.pub(out.topic, TFMessage)
-                if pub.subscribed:
-                    msg = self._msgs[out.topic] = ros_convert.poses(out, self._msgs.get(out.topic))
-                    pub.publish(msg)
+                self._refill(out, TFMessage, ros_convert.poses)
             elif isinstance(out, ImuOut):
-                msg = self._msgs[out.topic] = ros_convert.imu(out, self._msgs.get(out.topic))
-                self.pub(out.topic, Imu).publish(msg)
+                self._refill(out, Imu, ros_convert.imu)
             elif isinstance(out, CollisionOut):
                 self.pub(out.topic, Collision).publish(ros_convert.collision(out))
         self.outbox.clear()
+
+    def _refill(self, out, msg_type, convert) -> None:
+        """One message object per topic, refilled by `convert(out, previous)` (rospy serialises
+        at publish), and only while someone subscribes (the per-body ground truth is for tests:
+        nobody listens to it in a mission)."""
+        pub = self.pub(out.topic, msg_type)
+        if pub.get_num_connections():
+            msg = self._msgs[out.topic] = convert(out, self._msgs.get(out.topic))
+            pub.publish(msg)
 
     def send(self) -> None:
         """Writes every publisher's batch to its subscribers, after what full sockets did not

@@ -10,5 +10,5 @@ def build(a) -> list:
     return base_nodes(a) + mission_nodes(a, after=[MOCAP_NODE])
 
 
-PROFILE = Profile(name="hw_base", doc="the real Base Station: Qualisys bridge + splitter + mission",
+PROFILE = Profile(name="hw_base", doc="the real Base Station: Qualisys bridge (routing the bodies) + mission",
                   build=build, args=BASE_ARGS + MISSION_ARGS, use_sim_time=False)

@@ -15,6 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 os.environ.setdefault("MAVLINK20", "1")
+import pytest  # noqa: E402
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from tests.support import netns  # noqa: E402
@@ -197,6 +198,5 @@ def lossy_rig(tmp: Path, *overrides: str, loss_percent: int = 5, **kw):
 def udp_dropped(rig: UavRig) -> int:
     """UDP packets the rig's namespace has dropped so far; skips the calling test without one."""
     if rig.ns is None:
-        import pytest
         pytest.skip(f"flown without loss: {rig.no_loss_because}")
     return netns.dropped(rig.ns)
