@@ -10,7 +10,7 @@ endif()
 set(SAR_WARNINGS -Wall -Wextra -Wpedantic -Werror)
 
 find_package(catkin REQUIRED COMPONENTS roscpp sar_msgs std_msgs geometry_msgs sensor_msgs
-  nav_msgs tf2_ros cv_bridge actionlib)
+  nav_msgs tf2_ros tf2_msgs cv_bridge actionlib)
 
 catkin_package(CATKIN_DEPENDS roscpp sar_msgs std_msgs geometry_msgs sensor_msgs nav_msgs)
 

@@ -16,6 +16,7 @@
   <depend>sensor_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>tf2_ros</depend>
+  <depend>tf2_msgs</depend>
   <depend>cv_bridge</depend>
   <depend>actionlib</depend>
   <depend>yaml-cpp</depend>

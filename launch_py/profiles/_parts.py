@@ -110,8 +110,8 @@ def tracker_node(agent: str, mode: str, machine: str, after: list[str] | None = 
 def estimator_node(a, after: list[str] | None = None, params: dict | None = None) -> Node:
     """The Rover's state estimation (TR §5.2.2): odom EKF and, with localization_source mocap, the
     map EKF that owns map -> rover1/odom."""
-    return Node("state_estimator", py="py_nodes/state_estimator_node.py", ns="/rover1", machine="rover",
-                schema="py_nodes/config/state_estimator.yaml", after=list(after or []),
+    return Node("state_estimator", cpp="state_estimator", ns="/rover1", machine="rover",
+                schema="cpp_nodes/estimation/config/state_estimator.yaml", after=list(after or []),
                 params={"localization_source": a.localization_source, **(params or {})},
                 ready=[topic("/rover1/odometry/filtered")], respawn=True, respawn_delay_s=1.0)
 
