@@ -2,7 +2,7 @@
 `./sar snapshot`.
 
 `./sar mission` starts the `mission` profile through the launcher (its own master on a free
-port, logs in DIR/launch/), records the mission with rosbag (DIR/mission.bag; the topics a
+port, logs in DIR/launch/), records the mission into a bag (DIR/mission.bag; the topics a
 replay and the report need, no camera images), sends take-off and search through the mission's
 terminal service, shows one progress line (state, persons found and rescued, sim time, real-time
 factor) until the mission is complete, aborted or out of time, takes an rviz snapshot, stops
@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from launch_py.model import REPO
+from launch_py.runner import CPP_BIN
 from sar_common.procs import stop_group
 
 RUNS = REPO / "runs"
@@ -51,8 +52,7 @@ def _stamp() -> str:
 
 def stop_proc(p: subprocess.Popen | None, sigint_s: float = 10.0, progress=None) -> None:
     """SIGINT, then SIGTERM, then SIGKILL to the process's own group (started with a new session),
-    each waiting for the whole group: `rosbag record`'s wrapper exits before its recorder has
-    closed the bag."""
+    each waiting for the whole group (a launcher's nodes may still be closing)."""
     def escalated(sig, members):
         if progress is not None:
             progress.say(f"[mission] {' '.join(p.args[:2])} (pid {p.pid}; left: {members}) still running "
@@ -314,9 +314,9 @@ def _run(args, out, env, uri, launcher, progress, stop, call, monitor_cls, wall0
         time.sleep(0.1)
     if not args.no_bag:
         regex = "|".join(f"^{t}$" for t in RECORD_TOPICS)
-        argv = ["rosbag", "record", "--lz4", "-O", str(out / "mission.bag"), "-e", regex,
+        argv = [str(CPP_BIN / "recorder"), "--lz4", "-O", str(out / "mission.bag"), "-e", regex,
                 "__name:=mission_recorder"]
-        with open(out / "rosbag.log", "wb") as log:
+        with open(out / "recorder.log", "wb") as log:
             recorder = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                         env=env, start_new_session=True)
     monitor = monitor_cls()
