@@ -8,9 +8,9 @@
 //   recorder -O BAG -e REGEX [--lz4|--bz2] [__name:=NAME]
 //
 // Each message is stamped with the ROS time at which it was received (sim time under
-// /use_sim_time), with its publisher's connection header (latched topics replay latched). The
-// master is asked for new topics every second. The bag is written as BAG.active and renamed to
-// BAG when it is closed, on SIGINT or SIGTERM.
+// /use_sim_time, from the first /clock on), with its publisher's connection header (latched topics
+// replay latched). The master is asked for new topics every second. The bag is written as
+// BAG.active and renamed to BAG when it is closed, on SIGINT or SIGTERM.
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -70,10 +70,8 @@ class Recorder {
  private:
   void write(const std::string& topic,
              const ros::MessageEvent<const topic_tools::ShapeShifter>& e) {
-    ros::Time now = ros::Time::now();
-    if (now.isZero()) now = e.getReceiptTime();  // no /clock yet: a bag cannot hold time 0
     try {
-      bag_.write(topic, now, *e.getConstMessage(), e.getConnectionHeaderPtr());
+      bag_.write(topic, ros::Time::now(), *e.getConstMessage(), e.getConnectionHeaderPtr());
       ++written_;
     } catch (const rosbag::BagException& ex) {
       ROS_ERROR_THROTTLE(5.0, "recorder: %s: %s", topic.c_str(), ex.what());
@@ -119,6 +117,10 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh;
   Recorder recorder(path, topics, compression);
   ROS_INFO("recorder: recording %s into %s", regex.c_str(), path.c_str());
+  // nothing is recorded before the time is valid (under sim time: the first /clock), as rosbag
+  // record does: a bag holds no time 0
+  while (!g_stop && ros::ok() && !ros::Time::waitForValid(ros::WallDuration(0.1))) {
+  }
   ros::WallTime next_discovery;
   while (!g_stop && ros::ok()) {
     if (ros::WallTime::now() >= next_discovery) {
