@@ -3,9 +3,9 @@ records exactly the topics its expression matches, also one advertised after it 
 latched one published before it, stamps them with sim time from the first /clock on, keeps the
 latched connection header, and on SIGINT closes the bag under its final name; bad arguments exit 2."""
 import signal
-import time
 import subprocess
 import textwrap
+import time
 
 import pytest
 import rosbag
