@@ -44,6 +44,7 @@ STATES = (INIT, TAKE_OFF, SEARCH, DRIVE_ROVER_TO_DP, COLLECT_SUPPLIES, DELIVER_S
 TERMINAL = (COMPLETE, ABORTED)
 
 ROVER, UAV = "rover1", "uav1"
+LAND_HOME = "home"   # target_color of a land command: where the UAV took off (sar_msgs/AgentCommand)
 ESTIMATE_FRESH_S = 0.5  # [s] the UAV's estimate is preferred when at most this much older than the newest
 # [s] a tracker's prediction is carried at most this far past its last measurement: a walking
 # person keeps a heading for a few seconds, and a turn makes a longer prediction worse than the
@@ -295,8 +296,10 @@ class MissionMachine:
         self.rescued.append(c)
         self.current_color = ""
         if len(self.rescued) >= self.cfg.persons:
+            # the UAV returns to where it took off (a landing beside the rescued persons is in their
+            # way: one walked into the landed UAV); an abort lands it where it is
             return self._go(COMPLETE, "supplies_delivered", now,
-                            [Command(UAV, "land"), Command(ROVER, "idle")], rescued=c)
+                            [Command(UAV, "land", target_color=LAND_HOME), Command(ROVER, "idle")], rescued=c)
         return self._go(SEARCH, "supplies_delivered", now, self._search_commands(now), rescued=c)
 
     def _on_person_lost(self, now, color, agent) -> Result:

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 from py_nodes.uav_nav.tasks import (
+    HOME,
     Executor,
     Handle,
     Nav,
@@ -37,12 +38,15 @@ class Report:
     detail: str
 
 
-def landing_site(target_color: str, target) -> tuple[tuple[float, float] | None, bool]:
+def landing_site(target_color: str, target) -> tuple[tuple[float, float] | str | None, bool]:
     """(site, on_rover) of a land command: target_color "rover1" (or "rover") = on the Rover's
-    deck; else on the floor at `target` (x, y); a NaN or all-zero target (the arena's corner,
-    never a landing site: it is inside the walls' inflation) = where the UAV is."""
+    deck; "home" = on the floor where the UAV took off (tasks.HOME); else on the floor at `target`
+    (x, y); a NaN or all-zero target (the arena's corner, never a landing site: it is inside the
+    walls' inflation) = where the UAV is."""
     if target_color.startswith("rover"):
         return None, True
+    if target_color == HOME:
+        return HOME, False
     if target is None or not all(math.isfinite(v) for v in target[:2]) or not any(target[:3]):
         return None, False
     return (float(target[0]), float(target[1])), False

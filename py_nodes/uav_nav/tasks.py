@@ -161,6 +161,7 @@ class Nav:
         self.io, self.c = io, config
         self.hold_point: tuple[float, float, float] | None = None
         self.last_velocity = (0.0, 0.0, 0.0)
+        self.home: tuple[float, float] | None = None   # where the UAV last took off from the floor
 
     # ---- setpoints ---------------------------------------------------------------------------
     def send(self, pose: Pose, vx: float, vy: float, vz: float) -> None:
@@ -359,6 +360,11 @@ def hover_task(nav: Nav) -> Task:
 
 
 def take_off_task(nav: Nav, altitude_m: float) -> Task:
+    """The offboard node's take-off; from the floor, its site becomes the UAV's home (the site a
+    landing at the mission's end returns to, as PX4's return-to-launch does)."""
+    pose = nav.io.pose()
+    if pose is not None and not nav.io.airborne():
+        nav.home = (pose.x, pose.y)
     call = yield from wait(nav.io.call("takeoff", altitude=altitude_m))
     nav.hold_point = None
     return call.ok, call.message
@@ -562,12 +568,15 @@ def clear_landing_site(site: tuple[float, float], rover, rover_clearance_m: floa
     return best
 
 
-def land_task(nav: Nav, site: tuple[float, float] | None, on_rover: bool) -> Task:
+HOME = "home"   # a land command's site: where the UAV took off
+
+
+def land_task(nav: Nav, site: tuple[float, float] | str | None, on_rover: bool) -> Task:
     """TR §6.9: fly above the site with the planner (on the Rover: above its deck, following it),
     hold there, then the offboard node's landing (descend, land, disarm). No descent while a
     known person is within the safety radius of the site (TR §6.7.3); a floor site next to the
-    Rover is moved clear of it, and a landing "here" (the mission's end: above the person just
-    rescued, the Rover following it) also clear of the persons' ways."""
+    Rover is moved clear of it, and a landing "here" (None: where the UAV is) or at "home" (the
+    mission's end: where it took off, "here" if it never did) also clear of the persons' ways."""
     c, io = nav.c, nav.io
     if not io.airborne():
         call = yield from wait(io.call("land", here=True, site=None))
@@ -578,6 +587,8 @@ def land_task(nav: Nav, site: tuple[float, float] | None, on_rover: bool) -> Tas
             return None if r is None else (r[0], r[1], 0.0, 0.0)
     else:
         ways = []
+        if site == HOME:
+            site, ways = nav.home, io.person_ways()
         if site is None:
             pose = yield from nav.current_pose()
             site, ways = (pose.x, pose.y), io.person_ways()

@@ -100,7 +100,7 @@ def test_supplies_delivered_last_to_complete():
     m.observe(Sighting("blue", "rover1", 3.0, 2.0, 25.0))
     res = m.handle("supplies_delivered", 30.0, "blue")
     assert res.accepted and m.state == mm.COMPLETE
-    assert commands(res)["uav1"] == ("land", "")
+    assert commands(res)["uav1"] == ("land", "home")    # back where it took off
     assert m.persons["blue"].rescue_estimate == (3.0, 2.0)
 
 

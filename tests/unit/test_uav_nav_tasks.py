@@ -16,6 +16,7 @@ from py_nodes.uav_nav.tasks import (
     collect_task,
     deliver_task,
     land_task,
+    take_off_task,
     track_task,
 )
 from tests.support.uav_nav_fakes import PointMassIo, arena_maps, run
@@ -246,6 +247,44 @@ def test_landing_site_of_a_command():
     assert landing_site("", (3.0, 2.0, 0.0)) == ((3.0, 2.0), False)
     assert landing_site("", (0.0, 0.0, 0.0)) == (None, False)
     assert landing_site("", (math.nan, 0.0, 0.0)) == (None, False)
+    assert landing_site("home", (0.0, 0.0, 0.0)) == ("home", False)
+
+
+def test_a_landing_home_returns_to_the_take_off_site_clear_of_the_persons_ways():
+    """The mission's end: the UAV took off at (1.5, 1.5), flew to (5, 2) above the person just
+    rescued, and lands "home": back at its take-off site, not beside the person; moved clear of
+    a person's way that now crosses that site. Without a take-off it lands where it is."""
+    io, nav = setup(x=1.5, y=1.5, z=0.0)
+    io.rover = (6.0, 3.0)
+    ex = Executor()
+    h = ex.start("take_off", take_off_task(nav, 2.0))
+    assert run(io, ex, 30.0, until=lambda: h.done.is_set()) and h.ok
+    assert nav.home == pytest.approx((1.5, 1.5))
+    io.x, io.y = 5.0, 2.0                            # flown on to the rescue
+    h = ex.start("land", land_task(nav, "home", on_rover=False))
+    assert run(io, ex, 90.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    _, _, req = [c for c in io.calls if c[1] == "land"][-1]
+    assert req["site"][:2] == pytest.approx((1.5, 1.5))
+    assert (io.x, io.y, io.z) == pytest.approx((1.5, 1.5, 0.0), abs=0.11)
+    # a second take-off, from the air (a task after a climb): home stays
+    io.z = 2.0
+    io.x, io.y = 4.0, 2.0
+    h = ex.start("take_off", take_off_task(nav, 2.0))
+    run(io, ex, 30.0, until=lambda: h.done.is_set())
+    assert nav.home == pytest.approx((1.5, 1.5))
+    # a person's way over the take-off site: the landing keeps its clearance from it
+    io.ways = [(1.5 + 0.2 * i, 1.5) for i in range(-5, 6)]
+    h = ex.start("land", land_task(nav, "home", on_rover=False))
+    assert run(io, ex, 90.0, until=lambda: h.done.is_set()) and h.ok, h.message
+    x, y = [c for c in io.calls if c[1] == "land"][-1][2]["site"][:2]
+    assert min(math.hypot(x - px, y - py) for px, py in io.ways) >= 0.8 - 1e-6
+    assert math.hypot(x - 1.5, y - 1.5) <= 1.5
+    # never taken off: "home" is where it is
+    io2, nav2 = setup(x=5.0, y=2.0, z=2.0)
+    io2.rover = (8.0, 3.0)
+    h = ex.start("land", land_task(nav2, "home", on_rover=False))
+    assert run(io2, ex, 60.0, until=lambda: h.done.is_set()) and h.ok
+    assert [c for c in io2.calls if c[1] == "land"][-1][2]["site"][:2] == pytest.approx((5.0, 2.0))
 
 
 def test_agent_reports_the_events_of_a_mission():
