@@ -17,6 +17,7 @@
 #include <limits>
 #include <string>
 
+#include "sar_common/planar_msgs.h"
 #include "sar_common/ros_params.h"
 #include "sar_estimation/fusion.h"
 
@@ -28,26 +29,9 @@ std::string schemaPath() {
   return sar::common::packagePath("cpp_nodes/estimation/config/state_estimator.yaml");
 }
 
-void setYaw(geometry_msgs::Quaternion* q, double yaw) {
-  q->x = q->y = 0.0;
-  q->z = std::sin(0.5 * yaw);
-  q->w = std::cos(0.5 * yaw);
-}
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
-
-geometry_msgs::TransformStamped transform(const std::string& parent, const std::string& child,
-                                          const ros::Time& stamp, const se::Pose2& pose) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = stamp;
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = pose.x;
-  t.transform.translation.y = pose.y;
-  setYaw(&t.transform.rotation, pose.yaw);
-  return t;
+geometry_msgs::TransformStamped transformOf(const std::string& parent, const std::string& child,
+                                            const ros::Time& stamp, const se::Pose2& p) {
+  return sar::common::planarTransform(parent, child, stamp, p.x, p.y, p.yaw);
 }
 
 // nav_msgs/Odometry of a planar pose with the (x, y, yaw) block of the covariance; the
@@ -61,7 +45,7 @@ nav_msgs::Odometry odometry(const std::string& frame, const std::string& child,
   msg.child_frame_id = child;
   msg.pose.pose.position.x = pose.x;
   msg.pose.pose.position.y = pose.y;
-  setYaw(&msg.pose.pose.orientation, pose.yaw);
+  msg.pose.pose.orientation = sar::common::quaternionOfYaw(pose.yaw);
   const int idx[3] = {0, 1, 5};  // x, y, yaw in the 6x6 (x y z roll pitch yaw)
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) msg.pose.covariance[idx[i] * 6 + idx[j]] = cov(i, j);
@@ -102,9 +86,9 @@ class StateEstimatorNode {
       subs_.push_back(
           nh.subscribe(p.getString("mocap_topic"), 10, &StateEstimatorNode::onMocap, this, hints));
     last_stats_ = ros::Time::now();
-    ROS_INFO("state_estimator: %s + %s%s; map -> odom owned by %s",
-             p.getString("odom_topic").c_str(), p.getString("imu_topic").c_str(),
-             mocap ? (" + " + p.getString("mocap_topic")).c_str() : "",
+    const std::string inputs = p.getString("odom_topic") + " + " + p.getString("imu_topic") +
+                               (mocap ? " + " + p.getString("mocap_topic") : "");
+    ROS_INFO("state_estimator: %s; map -> odom owned by %s", inputs.c_str(),
              p.getString("localization_source").c_str());
   }
 
@@ -129,7 +113,8 @@ class StateEstimatorNode {
     const auto& c = msg->pose.covariance;
     Eigen::Matrix3d cov;
     cov << c[0], c[1], c[5], c[6], c[7], c[11], c[30], c[31], c[35];
-    fuse("mocap", se::Measurement::pose(msg->header.stamp.toSec(), {pp.x, pp.y, yawOf(q)}, cov));
+    fuse("mocap", se::Measurement::pose(msg->header.stamp.toSec(),
+                                        {pp.x, pp.y, sar::common::yawOf(q)}, cov));
   }
 
   // Queues one measurement, fuses what StampOrder releases in stamp order and publishes the
@@ -156,9 +141,9 @@ class StateEstimatorNode {
     last_stamp_ = out.stamp;
     const ros::Time stamp(out.stamp);
     tf2_msgs::TFMessage tfs;
-    tfs.transforms.push_back(transform(odom_frame_, base_frame_, stamp, out.odom_pose));
+    tfs.transforms.push_back(transformOf(odom_frame_, base_frame_, stamp, out.odom_pose));
     if (out.map_odom)
-      tfs.transforms.push_back(transform(map_frame_, odom_frame_, stamp, *out.map_odom));
+      tfs.transforms.push_back(transformOf(map_frame_, odom_frame_, stamp, *out.map_odom));
     tf_pub_.publish(tfs);
     filtered_pub_.publish(
         odometry(odom_frame_, base_frame_, stamp, out.odom_pose, out.odom_cov, out.v, out.w));

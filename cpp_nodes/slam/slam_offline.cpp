@@ -22,6 +22,7 @@
 
 #include "adapter/slam_params.h"
 #include "sar_common/param_schema.h"
+#include "sar_common/planar_msgs.h"
 #include "sar_slam/export.h"
 #include "sar_slam/slam.h"
 #include "tools/bag_input.h"
@@ -52,10 +53,6 @@ Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& t) {
   if (q.norm() < 1e-9) q = Eigen::Quaterniond::Identity();
   out.linear() = q.normalized().toRotationMatrix();
   return out;
-}
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
 
 // A YAML scalar as the schema would read it from a file.
@@ -180,7 +177,7 @@ int main(int argc, char** argv) {
       if (!msg) continue;
       const double t = msg->header.stamp.isZero() ? m.getTime().toSec() : msg->header.stamp.toSec();
       odom.push_back({t, Pose2(msg->pose.pose.position.x, msg->pose.pose.position.y,
-                               yawOf(msg->pose.pose.orientation))});
+                               sar::common::yawOf(msg->pose.pose.orientation))});
       base_frame = cleanFrame(msg->child_frame_id);
       odom_frame = cleanFrame(msg->header.frame_id);
     }

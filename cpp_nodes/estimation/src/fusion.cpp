@@ -90,27 +90,24 @@ Outcome BufferedFilter::add(const Measurement& m) {
     prune();
     return out;
   }
-  // delayed: roll back to the state before m.stamp, apply m, replay what came after it
-  auto first_later = std::upper_bound(hist_.begin(), hist_.end(), m.stamp,
-                                      [](double t, const Entry& e) { return t < e.m.stamp; });
-  std::vector<Measurement> later;
-  for (auto it = first_later; it != hist_.end(); ++it) later.push_back(it->m);
-  if (first_later == hist_.begin()) {
-    ekf_ = base_;
-    pose_initialised_ = base_pose_initialised_;
-  } else {
-    ekf_ = std::prev(first_later)->after;
-    pose_initialised_ = std::prev(first_later)->pose_initialised;
-  }
-  hist_.erase(first_later, hist_.end());
+  // delayed: roll back to the state before m.stamp, apply m, replay what came after it (each
+  // later entry's state is rewritten in place)
+  const auto i =
+      static_cast<size_t>(std::upper_bound(hist_.begin(), hist_.end(), m.stamp,
+                                           [](double t, const Entry& e) { return t < e.m.stamp; }) -
+                          hist_.begin());
+  const Entry* before = i > 0 ? &hist_[i - 1] : nullptr;
+  ekf_ = before ? before->after : base_;
+  pose_initialised_ = before ? before->pose_initialised : base_pose_initialised_;
   const Outcome out = apply(m, false);
-  record(m);
-  for (const Measurement& l : later) {
-    apply(l, true);
-    record(l);
+  hist_.insert(hist_.begin() + static_cast<std::ptrdiff_t>(i), {m, ekf_, pose_initialised_});
+  for (size_t k = i + 1; k < hist_.size(); ++k) {
+    apply(hist_[k].m, true);
+    hist_[k].after = ekf_;
+    hist_[k].pose_initialised = pose_initialised_;
   }
   ++counts_["delayed"];
-  counts_["replayed"] += static_cast<int64_t>(later.size());
+  counts_["replayed"] += static_cast<int64_t>(hist_.size() - i - 1);
   return out;
 }
 

@@ -5,22 +5,15 @@
 #include <cmath>
 #include <vector>
 
+#include "sar_common/planar_msgs.h"
 #include "sar_common/tf_wait.h"
 
 namespace sar::planning_ros {
 
 namespace {
 
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
-
-geometry_msgs::Quaternion quaternionOfYaw(double yaw) {
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(yaw / 2);
-  q.w = std::cos(yaw / 2);
-  return q;
-}
+using common::quaternionOfYaw;
+using common::yawOf;
 
 geometry_msgs::PoseStamped toPoseStamped(const planning::Pose2& p, const std_msgs::Header& h) {
   geometry_msgs::PoseStamped ps;

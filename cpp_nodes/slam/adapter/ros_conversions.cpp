@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "sar_common/planar_msgs.h"
+
 namespace sar::slam_ros {
 
 slam::RangeScan toRangeScan(const sensor_msgs::LaserScan& msg) {
@@ -15,9 +17,7 @@ slam::RangeScan toRangeScan(const sensor_msgs::LaserScan& msg) {
 }
 
 slam::Pose2 toPose2(const geometry_msgs::Transform& t) {
-  const auto& q = t.rotation;
-  return {t.translation.x, t.translation.y,
-          std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))};
+  return {t.translation.x, t.translation.y, common::yawOf(t.rotation)};
 }
 
 Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& t) {
@@ -31,15 +31,7 @@ Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& t) {
 
 geometry_msgs::TransformStamped toTransform(const slam::Pose2& p, const std::string& parent,
                                             const std::string& child, const ros::Time& stamp) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = stamp;
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = p.x;
-  t.transform.translation.y = p.y;
-  t.transform.rotation.z = std::sin(0.5 * p.theta);
-  t.transform.rotation.w = std::cos(0.5 * p.theta);
-  return t;
+  return common::planarTransform(parent, child, stamp, p.x, p.y, p.theta);
 }
 
 nav_msgs::OccupancyGrid toMessage(const slam::OccupancyGrid& grid, const std::string& frame,

@@ -23,10 +23,10 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
-#include <queue>
 #include <string>
 #include <utility>
 #include <vector>
@@ -134,7 +134,8 @@ class StampOrder {
       }
       latest_[stream] = stamp;
     }
-    heap_.push({stamp, seq_++, std::move(item)});
+    heap_.push_back({stamp, seq_++, std::move(item)});
+    std::push_heap(heap_.begin(), heap_.end(), std::greater<Held>());
   }
 
   // The released items, in stamp order.
@@ -150,7 +151,7 @@ class StampOrder {
       horizon =
           std::min(horizon, t + kDueFraction * (period == period_.end() ? 0.0 : period->second));
     }
-    while (!heap_.empty() && heap_.top().stamp <= horizon) out.push_back(pop());
+    while (!heap_.empty() && heap_.front().stamp <= horizon) out.push_back(pop());
     return out;
   }
 
@@ -176,14 +177,15 @@ class StampOrder {
     for (const auto& kv : latest_) n = std::max(n, kv.second);
     return n;
   }
-  Item pop() {
-    Item item = std::move(const_cast<Held&>(heap_.top()).item);
-    heap_.pop();
+  Item pop() {  // the earliest: to the back, then moved out
+    std::pop_heap(heap_.begin(), heap_.end(), std::greater<Held>());
+    Item item = std::move(heap_.back().item);
+    heap_.pop_back();
     return item;
   }
 
   double window_s_, jump_s_;
-  std::priority_queue<Held, std::vector<Held>, std::greater<Held>> heap_;
+  std::vector<Held> heap_;  // a min-heap by (stamp, seq)
   uint64_t seq_ = 0;
   std::map<std::string, double> latest_, period_;
   std::vector<Item> ready_;
