@@ -3,6 +3,7 @@ endpoint, stepped in sim time. Used by the simulator plugin (sim.uav.plugin), by
 real-time driver (sim/uav/fc_standalone.py) and by tests (stepping it faster than real time)."""
 from __future__ import annotations
 
+import sys
 import threading
 import time
 from pathlib import Path
@@ -13,6 +14,16 @@ from sim.uav.px4_params import TABLE
 from sim.uav.vehicle import SimulatedVehicle, VehicleConfig
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "config" / "fc.yaml"
+SEVERITY = ("EMERGENCY", "ALERT", "CRITICAL", "ERROR", "WARNING", "NOTICE", "INFO", "DEBUG")
+
+
+def console_printer(name: str):
+    """A MavlinkEndpoint.console that prints each status text to stderr, as PX4 prints its own to
+    its console: `uav1 FC CRITICAL: Failsafe: offboard control signal lost`."""
+    def show(severity: int, text: str) -> None:
+        label = SEVERITY[severity] if 0 <= severity < len(SEVERITY) else str(severity)
+        print(f"{name} FC {label}: {text}", file=sys.stderr, flush=True)
+    return show
 
 
 def configs_from_params(values: dict | None = None) -> tuple[VehicleConfig, EndpointConfig, dict]:

@@ -19,7 +19,7 @@ if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from sar_common.params import ParamError  # noqa: E402
-from sim.uav.fc import FlightController, configs_from_params  # noqa: E402
+from sim.uav.fc import FlightController, configs_from_params, console_printer  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -45,6 +45,7 @@ def main(argv=None) -> int:
     except OSError as err:            # a port taken by another flight controller (PortInUseError)
         print(f"fc_standalone: {err}", file=sys.stderr)
         return 2
+    fc.endpoint.console = console_printer("fc_standalone")
     signal.signal(signal.SIGINT, lambda *_: fc.stop())
     signal.signal(signal.SIGTERM, lambda *_: fc.stop())
     print(f"ready onboard_port={fc.endpoint.onboard_port} gcs_port={fc.endpoint.gcs_port()}", flush=True)

@@ -22,6 +22,7 @@ import socket
 import struct
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -254,6 +255,9 @@ class MavlinkEndpoint:
                 s.timestamp = int((max(time.time(), 1420070400) - 1420070400) * 100000)
                 s.allow_unsigned_callback = lambda mav, msg_id: True   # judged per message below
         self.unsigned_rejected = 0
+        # each status text also goes here as (severity, text), like PX4's console: what the FC said
+        # is on record where a lossy link cannot lose it (the plugin prints it to the simulator's log)
+        self.console: Callable[[int, str], None] | None = None
         self.counts: dict[str, int] = {}
         self._warned: set = set()
         from sim.uav.mission import MissionProtocol
@@ -329,6 +333,8 @@ class MavlinkEndpoint:
         now = self.vehicle.time_s
         for sev, text in self.vehicle.take_messages():
             self.statustext(sev, text)
+            if self.console is not None:
+                self.console(sev, text)
         nav = self.nav
         if nav.home_changed:                   # PX4 sends HOME_POSITION when it changes
             nav.home_changed = False

@@ -25,7 +25,7 @@ from sar_common.frames import matrix_to_quat
 from sar_common.params import ParamSchema
 from sim.camera import CameraModel
 from sim.plugins import SimPlugin
-from sim.uav.fc import SCHEMA_PATH, FlightController, configs_from_params
+from sim.uav.fc import SCHEMA_PATH, FlightController, configs_from_params, console_printer
 from sim.uav.world_body import UavWorldBody
 
 PLUGIN_SCHEMA = Path(__file__).resolve().parent / "config" / "uav_plugin.yaml"
@@ -67,6 +67,7 @@ class UavPlugin(SimPlugin):
         self.fc = FlightController(vc, ec)
         # the MAVLink side's share of the plugin's time, apart (sim.timer: "mavlink")
         ep = self.fc.endpoint
+        ep.console = console_printer(name)      # what the FC says, in the simulator's log
         ep.receive, ep.send_due = (sim.timer.timed("mavlink", f) for f in (ep.receive, ep.send_due))
         p = self.params
         self.body = UavWorldBody(sim, self.fc.vehicle, name, half, p["landing_speed_max_mps"])

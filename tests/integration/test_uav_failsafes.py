@@ -12,6 +12,7 @@ import signal
 import time
 
 import pytest
+from pymavlink.dialects.v20 import common as mavlink
 
 from tests.support.uav_offboard_rig import lossy_rig, udp_dropped
 
@@ -89,9 +90,17 @@ def test_killing_the_offboard_node_lands_by_the_fc_failsafe(rig):
         time.sleep(0.05)
     # nobody told it to: no NAV_LAND went to the FC after the kill (a respawned node does not land it)
     assert not [m for m in tap.messages("to_fc", "COMMAND_LONG", since=t_kill) if m.command == 21]
+    # a failsafe, on the wire: every HEARTBEAT since says MAV_STATE_CRITICAL (PX4 sends its
+    # STATUSTEXT once, and this link loses 5 % of the FC's packets: its reason is checked where
+    # nothing is lost, in the FC's console, the simulator's log)
+    landing = [m for m in tap.messages("from_fc", "HEARTBEAT", since=t_kill)
+               if m.custom_mode == PX4_AUTO_LAND]
+    assert landing and all(m.system_status == mavlink.MAV_STATE_CRITICAL for m in landing)
+    said = [line for line in rig.launch.node_log("/sim/simulator").splitlines()
+            if "uav1 FC CRITICAL: Failsafe:" in line]
     texts = [m.text for m in tap.messages("from_fc", "STATUSTEXT", since=t_kill)]
-    print(f"\nFC after the kill: {texts}")
-    assert any("ffboard" in t or "position" in t for t in texts)
+    print(f"\nFC after the kill, on the wire: {texts}; in its console: {said}")
+    assert any("offboard control signal lost" in t or "no local position" in t for t in said)
     deadline = time.monotonic() + 60.0
     while True:
         hb = tap.messages("from_fc", "HEARTBEAT", since=t_kill)
