@@ -56,6 +56,7 @@ class AgentConfig:
     wanted_distance_m: float
     lead_s: float
     reverse_margin_m: float
+    reverse_lead_s: float
     max_reverse_m: float
     goal_search_radius_m: float
     resend_distance_m: float
@@ -250,7 +251,10 @@ class RoverAgent:
             return
         if self.throttle.due(goal, now):
             self.throttle.sent(goal, now)
-            self._send(goal.x, goal.y, goal.yaw, f"follow_{goal.kind}")
+            if goal.kind == "stop":       # backed off far enough: the navigator's goal cancelled
+                self._cancel()
+            else:
+                self._send(goal.x, goal.y, goal.yaw, f"follow_{goal.kind}")
             self.detail = f"following {self.color}: {goal.kind}"
 
     def _closing_velocity(self, e: Estimate, visible: bool) -> tuple[float, float]:

@@ -25,6 +25,7 @@ class FollowConfig:
     wanted_distance_m: float          # d_w of eq. 18
     lead_s: float                     # predict the visible person this far ahead
     reverse_margin_m: float           # nearer than d_w − this: back off
+    reverse_lead_s: float             # ... while the person this far ahead is nearer than d_w
     max_reverse_m: float              # longest reverse goal
     goal_search_radius_m: float       # how far a goal may be moved to a free cell
     resend_distance_m: float          # re-send when the goal moved this much
@@ -38,7 +39,7 @@ class FollowGoal:
     x: float
     y: float
     yaw: float            # facing the person (visible) or the direction of travel
-    kind: str             # approach, chase (out of view: the estimate itself), reverse, hold
+    kind: str             # approach, chase (out of view: the estimate itself), reverse, stop
     raw: tuple[float, float]   # before the move to a free cell
     moved_m: float        # how far it was moved
 
@@ -61,7 +62,7 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
     """The goal for this instant, moved to a goal cell of `reach` (None: no such cell near).
     `prev`, the last goal sent: a reverse goal keeps to its side of straight back while that side
     is nearly as good (`_reverse_goal`)."""
-    rx, ry, _ = rover
+    rx, ry, ryaw = rover
     near_unseen = not visible and math.hypot(person_xy[0] - rx, person_xy[1] - ry) < \
         cfg.wanted_distance_m - cfg.reverse_margin_m
     if visible or near_unseen:
@@ -70,12 +71,27 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         px, py = person_xy[0] + person_v[0] * cfg.lead_s, person_xy[1] + person_v[1] * cfg.lead_s
         dist = math.hypot(px - rx, py - ry)
         if dist < cfg.wanted_distance_m - cfg.reverse_margin_m or near_unseen:
-            # too close (or coming closer): straight back along the line from the person, the
-            # longest reverse goal each time: the navigator slows over a goal's last part, so a
-            # goal only as far as the missing distance is driven slower than the person walks;
-            # the goal is re-sent as the Rover moves and becomes an approach once d_w is back
+            # too close (or coming closer): the longest reverse goal each time (the navigator slows
+            # over a goal's last part, so a goal only as far as the missing distance is driven
+            # slower than the person walks), re-sent as the Rover moves, an approach once d_w is
+            # back. Seen, the person is in the camera's view, ahead: straight back along the
+            # Rover's own heading, which it reverses at full speed without steering (the line
+            # from the predicted person, often only a few decimetres ahead, swung by tens of
+            # degrees with the estimate's jitter, and the Rover steered from side to side at a
+            # crawl while the person came on). Unseen and near: away from the estimate.
+            # Seen, it goes on only while the person reverse_lead_s ahead is nearer than d_w,
+            # and stops otherwise (kind "stop": the caller cancels the navigator's goal): at full
+            # speed it outruns a person walking at it, and lead_s's prediction kept it backing
+            # off to 1.4 m.
             back = cfg.max_reverse_m
-            ux, uy = (rx - px) / max(dist, 1e-6), (ry - py) / max(dist, 1e-6)
+            if visible:
+                qx = person_xy[0] + person_v[0] * cfg.reverse_lead_s
+                qy = person_xy[1] + person_v[1] * cfg.reverse_lead_s
+                if math.hypot(qx - rx, qy - ry) >= cfg.wanted_distance_m:
+                    return FollowGoal(rx, ry, math.atan2(qy - ry, qx - rx), "stop", (rx, ry), 0.0)
+                ux, uy = -math.cos(ryaw), -math.sin(ryaw)
+            else:
+                ux, uy = (rx - px) / max(dist, 1e-6), (ry - py) / max(dist, 1e-6)
             gx, gy, kind = rx + ux * back, ry + uy * back, "reverse"
         else:
             gx, gy = raw_goal((rx, ry), (px, py), cfg.wanted_distance_m)
@@ -102,6 +118,7 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
 
 REVERSE_FANS_RAD = (0.0, 0.35, -0.35, 0.7, -0.7, 1.05, -1.05)   # the navigator reverses within 65 deg
 SIDE_TIE_M = 0.15   # a reverse goal keeps its side of straight back while that side is this nearly as far
+STRAIGHT_TIE_M = 0.1   # straight back wins while it ends this nearly as far from the person's way
 
 
 def _reverse_goal(reach: Reachability, rx: float, ry: float, gx: float, gy: float,
@@ -112,11 +129,13 @@ def _reverse_goal(reach: Reachability, rx: float, ry: float, gx: float, gy: floa
     the person's way from now to `lead_s` ahead (up to d_w; then the straighter). Straight back
     when there is room; to the side when a wall is behind (a corridor's end, a junction) or when
     the person will pass beside the Rover rather than at it (backing straight away from the
-    predicted point then leads across the person's way, or into the corridor's wall). A person
-    walking straight at the Rover scores both sides alike, and the estimate's jitter would switch
-    between them goal by goal, the Rover turning from one to the other while the person comes on:
-    after a reverse goal `prev_xy` the ray is kept on its side (or straight back) while it is within
-    SIDE_TIE_M of the best."""
+    predicted point then leads across the person's way, or into the corridor's wall). Straight
+    back wins while it is within STRAIGHT_TIE_M of the best: a side ray asks the Rover to steer
+    or turn in place first (beyond the pursuit's 34 deg), slower than the person walks, and the
+    sides' scores differ by centimetres of the estimate's jitter. A person walking straight at
+    the Rover scores both sides alike, and the jitter would switch between them goal by goal, the
+    Rover turning from one to the other while the person comes on: after a reverse goal `prev_xy`
+    the ray is kept on its side while it is within SIDE_TIE_M of the best."""
     if math.hypot(gx - rx, gy - ry) < 1e-6:
         return None
     (ax, ay), (bx, by) = person_path
@@ -131,6 +150,9 @@ def _reverse_goal(reach: Reachability, rx: float, ry: float, gx: float, gy: floa
     if not scored:
         return None
     key, a_best, best = max(scored, key=lambda k: k[0])
+    straight = next((k for k in scored if k[1] == 0.0), None)
+    if straight is not None and straight[0][0] >= key[0] - STRAIGHT_TIE_M:
+        return straight[2]
     if prev_xy is not None and a_best != 0.0:
         side = (gx - rx) * (prev_xy[1] - ry) - (gy - ry) * (prev_xy[0] - rx)   # > 0: prev to the left
         kept = [k for k in scored if k[1] * side >= 0.0 and k[0][0] >= key[0] - SIDE_TIE_M]

@@ -7,10 +7,10 @@ with ground truth:
 - the person is seen again after it turned the corner; no goal sent lies in the inflation (the
   global costmap's value at the goal, in the costmap last published before it, is 0);
 - while the Rover's camera sees the person (after 5 s to settle) the true distance stays within
-  d_w ± 0.3 m in at least 95 % of the images, also when the person turns back and walks straight
-  at the Rover. Met in 18 of 20 runs on 2026-12-24 (94.9 % and 93.9 % in two: the person walked
-  at the Rover, which came within 0.62 and 0.53 m), so still marked as an expected failure
-  (docs/exploration.md, Limits)."""
+  d_w ± 0.3 m in every image, also when the person turns back and walks straight at the Rover
+  (which backs off straight along its heading until the person a moment ahead is at d_w). 12 runs
+  on 2026-12-25, four with one of the two cores kept busy by another process: 100 % each, the
+  worst 0.18-0.21 m off d_w (docs/exploration.md)."""
 import pytest
 
 from py_nodes.rover_agent.agent import default_config
@@ -50,8 +50,6 @@ def test_follows_round_the_corner_with_goals_outside_the_inflation(run):
     assert goals and all(g["cost"] == 0 for g in goals), [g for g in goals if g["cost"] != 0]
 
 
-@pytest.mark.xfail(strict=False, reason="not always: >= 95 % in 18 of 20 runs on 2026-12-24 (93.9-100 %; "
-                   "95.9-99.0 % in five of six and 35 % in one stalled run before); the misses are the "
-                   "person turning back and walking at the Rover (docs/exploration.md, Limits)")
 def test_keeps_the_wanted_distance_while_visible(run):
-    assert run["within_share"] >= 0.95
+    off = [s for s in run["visible"] if abs(s["distance"] - D_W) > 0.3]
+    assert not off, [(round(s["t"] - run["command_t"], 2), round(s["distance"], 2)) for s in off]

@@ -92,7 +92,9 @@ def main() -> int:
 
     def on_gt(name):
         def cb(msg: Odometry):
-            gt[name] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
+            q = msg.pose.pose.orientation    # (x, y, yaw): the yaw for diagnosis
+            gt[name] = (msg.pose.pose.position.x, msg.pose.pose.position.y,
+                        math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)))
         return cb
 
     def on_dp(msg: DistressedPersonArray):

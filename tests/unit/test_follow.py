@@ -112,8 +112,8 @@ def test_holding_at_the_wanted_distance():
 def test_reverse_goal_stays_straight_back_next_to_an_obstacle():
     """Straight behind the Rover the full-length point is in a corner's inflation, and the nearest
     free cell to it lies to the side: the goal stays behind the Rover, inside the navigator's
-    reversing cone (it turns for a goal to the side), on the ray that gets farthest from the
-    person."""
+    reversing cone (it turns for a goal to the side); straight back, the farthest free cell on that
+    line, as it ends within STRAIGHT_TIE_M as far from the person as any ray to the side."""
     grid = open_room()
     data = grid.data.copy()
     data[:26, 30:32] = 100          # a wall at x = 3.0-3.2 m ending at y = 2.6 m: a corner behind
@@ -126,7 +126,7 @@ def test_reverse_goal_stays_straight_back_next_to_an_obstacle():
     straight = [x / 10 for x in range(39, 0, -1) if reach.goal_near(x / 10, 3.0, 0.0)]
     straight_x = min(x for x in straight if all(reach.goal_near(v / 10, 3.0, 0.0)
                                                 for v in range(int(x * 10), 40)))
-    assert math.hypot(g.x - 4.4, g.y - 3.0) >= math.hypot(straight_x - 4.4, 0.0) - 0.01
+    assert abs(g.y - 3.0) < 0.06 and g.x <= straight_x + 0.1, (g.x, g.y, straight_x)
 
 
 def test_a_person_out_of_view_nearer_than_d_w_is_backed_off_from_not_chased():
@@ -172,7 +172,7 @@ def test_reverse_goals_keep_their_side_while_it_is_nearly_as_good():
     assert d_kept >= d_free - SIDE_TIE_M - 1e-6
     approach = FollowGoal(4.6, 1.2, math.pi / 2, "approach", (4.6, 1.2), 0.0)   # only after a reverse
     assert follow_goal(rover, person, (0.0, 0.0), True, CFG, reach, prev=approach).x < 4.0
-    far_east = (4.5, 1.5)          # now east ends far nearer the person than west: it goes west
+    far_east = (4.5, 1.3)          # now east ends far nearer the person than west: it goes west
     assert follow_goal(rover, far_east, (0.0, 0.0), True, CFG, reach, prev=east).x < 4.0
 
 
@@ -195,3 +195,32 @@ def test_a_person_about_to_pass_beside_the_rover_is_backed_off_from_along_its_wa
     assert g.y < rover[1] - 0.3                                    # ahead of the person, south
     bearing = math.atan2(g.y - rover[1], g.x - rover[0]) - rover[2]
     assert abs(math.remainder(bearing, 2 * math.pi)) > 2.0          # reversed to
+
+
+@pytest.mark.parametrize("offset_m", [-0.1, 0.0, 0.1])
+def test_a_seen_person_walking_at_the_rover_is_backed_off_from_straight_back_along_its_heading(offset_m):
+    """Facing a person who walks at it, the Rover reverses along its own heading, whatever the
+    estimate's sideways jitter: the predicted person is a few decimetres ahead, and the line from
+    it swings by tens of degrees for a decimetre aside (the Rover steered from side to side at a
+    crawl). Straight back it reverses at full speed."""
+    cfg = default_config(lead_s=2.0).follow()
+    reach = Reachability(open_room(), (4.0, 3.0), goal_max_cost=0)
+    rover = (4.0, 3.0, 0.0)
+    g = follow_goal(rover, (4.6, 3.0 + offset_m), (-0.25, 0.0), True, cfg, reach)
+    assert g.kind == "reverse"
+    assert g.x < rover[0] - cfg.max_reverse_m + 0.1 and abs(g.y - 3.0) < 0.06, (g.x, g.y)
+
+
+def test_backing_off_stops_once_the_person_a_moment_ahead_is_no_nearer_than_d_w():
+    """Predicted lead_s (2 s) ahead the person walking at the Rover is too close either way; the
+    Rover reverses only while the person reverse_lead_s ahead is nearer than d_w, else it stops
+    (it reverses faster than the person walks, and would back off far beyond d_w)."""
+    cfg = default_config(lead_s=2.0, reverse_lead_s=0.8).follow()
+    reach = Reachability(open_room(), (4.0, 3.0), goal_max_cost=0)
+    rover, v = (4.0, 3.0, 0.0), (-0.25, 0.0)
+    far = follow_goal(rover, (5.25, 3.0), v, True, cfg, reach)        # 1.05 m in 0.8 s
+    assert far.kind == "stop" and (far.x, far.y) == (4.0, 3.0)
+    near = follow_goal(rover, (5.1, 3.0), v, True, cfg, reach)        # 0.9 m in 0.8 s
+    assert near.kind == "reverse" and near.x < 3.3
+    still = follow_goal(rover, (4.6, 3.0), (0.0, 0.0), True, cfg, reach)   # nearer than d_w now
+    assert still.kind == "reverse"

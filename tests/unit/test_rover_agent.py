@@ -165,7 +165,8 @@ def test_track_looks_past_the_last_sighting_when_the_camera_contradicts_the_esti
 def test_track_backs_off_at_once_when_the_person_turns_back():
     """The person, 1.2 m ahead, turns back and walks at the Rover at 0.4 m/s while the tracker's
     velocity still says it walks away (its filter turns late): from the estimate's displacement
-    over closing_window_s the goal becomes a reverse goal within that window. Walking away, the
+    over closing_window_s the approach ends within that window (the goal cancelled: the Rover
+    stops creeping on), and reverse goals follow as the person comes on. Walking away, the
     tracker's velocity is kept."""
     ports = FakePorts()
     a = RoverAgent(default_config(), ports)       # lead_s as configured (2 s)
@@ -187,7 +188,36 @@ def test_track_backs_off_at_once_when_the_person_turns_back():
         a.step(t)
     vx, vy = a._closing_velocity(person(x=x, t=t, vx=0.2), True)
     assert vx == pytest.approx(-0.4, abs=0.05) and vy == pytest.approx(0.0, abs=1e-9)
+    assert ports.calls[-1:] == ["cancel"] or ports.goals[-1][3] == "follow_reverse"
+    approaches = sum(g[3] == "follow_approach" for g in ports.goals)
+    while t < turned + c.closing_window_s + 0.75:
+        t, x = t + 0.05, x - 0.02
+        a.on_own_estimates([person(x=x, t=t, vx=0.2)], t)
+        a.step(t)
     assert ports.goals[-1][3] == "follow_reverse" and ports.goals[-1][0] < 2.0
+    assert sum(g[3] == "follow_approach" for g in ports.goals) == approaches
+
+
+def test_track_stops_backing_off_when_the_person_a_moment_ahead_is_at_d_w():
+    """A person walking at a Rover that stands: approach goals while it is far, then, once lead_s
+    ahead it is too close but reverse_lead_s ahead it is not, the goal is cancelled (the Rover
+    stops), and reverse goals follow only when it will be nearer than d_w within reverse_lead_s."""
+    ports = FakePorts()
+    events = []
+    ports.send_goal = lambda x, y, yaw, purpose: events.append(purpose)
+    ports.cancel_goal = lambda: events.append("cancel")
+    a = RoverAgent(default_config(), ports)
+    a.on_pose((2.0, 3.0, 0.0))
+    a.on_costmap(room())
+    c = a.cfg
+    a.on_command(TRACK, "blue", None, 0.0)
+    t, x = 0.0, 4.0
+    while x > 2.0 + c.wanted_distance_m - 0.15:
+        t, x = t + 0.1, x - 0.025
+        a.on_own_estimates([person(x=x, t=t, vx=-0.25)], t)
+        a.step(t)
+    kinds = [k for i, k in enumerate(events) if i == 0 or k != events[i - 1]]
+    assert kinds == ["follow_approach", "cancel", "follow_reverse"], events
 
 
 def test_track_never_sends_a_goal_into_inflation(agent):
