@@ -7,9 +7,10 @@ person is out of view the goal is the estimate itself, so the Rover catches up r
 (TR §5.5.2). The person is below the LIDAR's plane, so the distance is kept by the camera's
 estimate alone. Every goal is then moved to the nearest cell that is known, outside the inflation
 and reachable from the Rover (TR §8.2.1: goals in the inflation layer got the Rover stuck); a
-person nearer than d_w − `reverse_margin_m` gives a short goal straight behind the Rover (the
-navigator reverses for short goals behind), facing the person; both from the predicted position, so
-a person walking towards the Rover makes it back off in time.
+person predicted nearer than d_w − `reverse_margin_m` gives a short goal straight behind the Rover
+along its heading (the navigator reverses for short goals behind), facing the person, so a person
+walking towards the Rover makes it back off in time, until the person a moment ahead
+(`reverse_lead_s`) is no nearer than d_w: then the Rover stops.
 """
 from __future__ import annotations
 
@@ -72,17 +73,13 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
         dist = math.hypot(px - rx, py - ry)
         if dist < cfg.wanted_distance_m - cfg.reverse_margin_m or near_unseen:
             # too close (or coming closer): the longest reverse goal each time (the navigator slows
-            # over a goal's last part, so a goal only as far as the missing distance is driven
-            # slower than the person walks), re-sent as the Rover moves, an approach once d_w is
-            # back. Seen, the person is in the camera's view, ahead: straight back along the
-            # Rover's own heading, which it reverses at full speed without steering (the line
-            # from the predicted person, often only a few decimetres ahead, swung by tens of
-            # degrees with the estimate's jitter, and the Rover steered from side to side at a
-            # crawl while the person came on). Unseen and near: away from the estimate.
-            # Seen, it goes on only while the person reverse_lead_s ahead is nearer than d_w,
-            # and stops otherwise (kind "stop": the caller cancels the navigator's goal): at full
-            # speed it outruns a person walking at it, and lead_s's prediction kept it backing
-            # off to 1.4 m.
+            # over a goal's last part; a goal only as long as the distance missing was driven
+            # slower than the person walks), re-sent as the Rover moves. Seen (so ahead, in the
+            # camera's view): straight back along the Rover's own heading, which needs no
+            # steering (the line from the predicted person, a few decimetres ahead, swung by tens
+            # of degrees with the estimate's jitter), and only while the person reverse_lead_s
+            # ahead is nearer than d_w, else "stop" (the caller cancels the goal): at full speed
+            # the Rover outruns a person walking at it. Unseen and near: away from the estimate.
             back = cfg.max_reverse_m
             if visible:
                 qx = person_xy[0] + person_v[0] * cfg.reverse_lead_s
