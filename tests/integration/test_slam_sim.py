@@ -12,6 +12,8 @@ from tests.support import slam_sim
 
 def test_slam_online_and_offline_without_mocap(ros_master, tmp_path):
     bag, online = slam_sim.drive_and_record(ros_master, tmp_path)
+    said = [ln for ln in ros_master.procs.log("slam").splitlines() if "keyframes; scans" in ln]
+    print("online:", said[-1] if said else "no scan counts logged")
     out = tmp_path / "offline"
     summary = slam_sim.run_offline(bag, out)
     print("offline:", summary)

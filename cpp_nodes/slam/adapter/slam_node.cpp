@@ -23,6 +23,15 @@ SlamNode::SlamNode(ros::NodeHandle& nh, const SlamNodeParams& params)
            params_.scan_topic.c_str(), params_.map_topic.c_str());
 }
 
+SlamNode::~SlamNode() { ROS_INFO("slam: at exit, %s", counts().c_str()); }
+
+std::string SlamNode::counts() const {
+  return std::to_string(slam_.keyframes().size()) + " keyframes; scans " +
+         std::to_string(scans_in_) + " received, " + std::to_string(scans_dropped_) +
+         " dropped before the node (sequence gaps), " + std::to_string(scans_no_tf_) +
+         " without TF";
+}
+
 bool SlamNode::lookup(const std::string& target, const std::string& source, const ros::Time& stamp,
                       geometry_msgs::TransformStamped* out) {
   try {
@@ -37,6 +46,10 @@ bool SlamNode::lookup(const std::string& target, const std::string& source, cons
 }
 
 void SlamNode::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  if (scans_in_ > 0 && msg->header.seq > last_seq_ + 1)
+    scans_dropped_ += msg->header.seq - last_seq_ - 1;
+  last_seq_ = msg->header.seq;
+  ++scans_in_;
   auto mount = mounts_.find(msg->header.frame_id);
   if (mount == mounts_.end()) {
     geometry_msgs::TransformStamped t;
@@ -55,7 +68,10 @@ void SlamNode::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
       slam::toBasePoints(toRangeScan(*msg), mount->second, params_.map_max_range_m);
   geometry_msgs::TransformStamped t;
   if (owns_map_to_odom_) {
-    if (!lookup(params_.odom_frame, params_.base_frame, msg->header.stamp, &t)) return;
+    if (!lookup(params_.odom_frame, params_.base_frame, msg->header.stamp, &t)) {
+      ++scans_no_tf_;
+      return;
+    }
     slam_.addScan(msg->header.stamp.toSec(), toPose2(t.transform), scan);
     have_map_to_odom_ = true;
     geometry_msgs::TransformStamped out =
@@ -63,7 +79,10 @@ void SlamNode::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
                     msg->header.stamp + ros::Duration(params_.transform_tolerance_s));
     tf_broadcaster_.sendTransform(out);
   } else {
-    if (!lookup(params_.map_frame, params_.base_frame, msg->header.stamp, &t)) return;
+    if (!lookup(params_.map_frame, params_.base_frame, msg->header.stamp, &t)) {
+      ++scans_no_tf_;
+      return;
+    }
     const slam::Pose2 p = toPose2(t.transform);
     slam_.addScan(msg->header.stamp.toSec(), p, scan, p);
   }
@@ -80,6 +99,7 @@ void SlamNode::onMapTimer(const ros::TimerEvent&) {
   if (slam_.keyframes().empty() || slam_.revision() == published_revision_) return;
   published_revision_ = slam_.revision();
   map_pub_.publish(toMessage(slam_.buildMap(), params_.map_frame, ros::Time::now()));
+  ROS_INFO_THROTTLE(10.0, "slam: %s", counts().c_str());
 }
 
 }  // namespace sar::slam_ros

@@ -21,8 +21,10 @@ namespace sar::slam_ros {
 class SlamNode {
  public:
   SlamNode(ros::NodeHandle& nh, const SlamNodeParams& params);
+  ~SlamNode();  // logs the scan counts
 
  private:
+  std::string counts() const;
   void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
   void onMapTimer(const ros::TimerEvent&);
   void onTfTimer(const ros::TimerEvent&);
@@ -41,6 +43,10 @@ class SlamNode {
   std::map<std::string, Eigen::Isometry3d> mounts_;
   bool have_map_to_odom_ = false;
   int published_revision_ = -1;
+  // scans received, gaps in their sequence numbers (dropped before the callback: the queue was
+  // full), and those left out for want of TF; logged with each map
+  long scans_in_ = 0, scans_dropped_ = 0, scans_no_tf_ = 0;
+  uint32_t last_seq_ = 0;
 };
 
 }  // namespace sar::slam_ros
