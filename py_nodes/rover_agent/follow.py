@@ -66,10 +66,13 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
     rx, ry, ryaw = rover
     near_unseen = not visible and math.hypot(person_xy[0] - rx, person_xy[1] - ry) < \
         cfg.wanted_distance_m - cfg.reverse_margin_m
+    def ahead(t_s: float) -> tuple[float, float]:       # the person predicted t_s on
+        return person_xy[0] + person_v[0] * t_s, person_xy[1] + person_v[1] * t_s
+
     if visible or near_unseen:
         # out of view but nearer than d_w: under the camera's view or beside the Rover (it walked
         # into it), not round a corner; back off from the estimate rather than chase into it
-        px, py = person_xy[0] + person_v[0] * cfg.lead_s, person_xy[1] + person_v[1] * cfg.lead_s
+        px, py = ahead(cfg.lead_s)
         dist = math.hypot(px - rx, py - ry)
         if dist < cfg.wanted_distance_m - cfg.reverse_margin_m or near_unseen:
             # too close (or coming closer): the longest reverse goal each time (the navigator slows
@@ -82,8 +85,7 @@ def follow_goal(rover: tuple[float, float, float], person_xy: tuple[float, float
             # the Rover outruns a person walking at it. Unseen and near: away from the estimate.
             back = cfg.max_reverse_m
             if visible:
-                qx = person_xy[0] + person_v[0] * cfg.reverse_lead_s
-                qy = person_xy[1] + person_v[1] * cfg.reverse_lead_s
+                qx, qy = ahead(cfg.reverse_lead_s)
                 if math.hypot(qx - rx, qy - ry) >= cfg.wanted_distance_m:
                     return FollowGoal(rx, ry, math.atan2(qy - ry, qx - rx), "stop", (rx, ry), 0.0)
                 ux, uy = -math.cos(ryaw), -math.sin(ryaw)

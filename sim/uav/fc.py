@@ -8,20 +8,21 @@ import threading
 import time
 from pathlib import Path
 
+from pymavlink.dialects.v20 import common as mavlink2
+
 from sar_common.params import ParamError, ParamSchema
 from sim.uav.mavlink_endpoint import EndpointConfig, MavlinkEndpoint
 from sim.uav.px4_params import TABLE
 from sim.uav.vehicle import SimulatedVehicle, VehicleConfig
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "config" / "fc.yaml"
-SEVERITY = ("EMERGENCY", "ALERT", "CRITICAL", "ERROR", "WARNING", "NOTICE", "INFO", "DEBUG")
-
-
 def console_printer(name: str):
     """A MavlinkEndpoint.console that prints each status text to stderr, as PX4 prints its own to
-    its console: `uav1 FC CRITICAL: Failsafe: offboard control signal lost`."""
+    its console: `uav1 FC CRITICAL: Failsafe: offboard control signal lost` (MAV_SEVERITY's name)."""
+    names = mavlink2.enums["MAV_SEVERITY"]
+
     def show(severity: int, text: str) -> None:
-        label = SEVERITY[severity] if 0 <= severity < len(SEVERITY) else str(severity)
+        label = names[severity].name.removeprefix("MAV_SEVERITY_") if severity in names else str(severity)
         print(f"{name} FC {label}: {text}", file=sys.stderr, flush=True)
     return show
 

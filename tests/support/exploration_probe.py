@@ -29,6 +29,7 @@ from sar_msgs.msg import AgentCommand, AgentState, DistressedPersonArray, Explor
 from std_msgs.msg import Bool  # noqa: E402
 
 from py_nodes.exploration.conversions import grid_of  # noqa: E402
+from sar_common.frames import yaw_of_quat  # noqa: E402
 from sim.world import load_world  # noqa: E402
 from tests.support.exploration_world import explored_truth_fraction, reachable_truth  # noqa: E402
 
@@ -93,8 +94,7 @@ def main() -> int:
     def on_gt(name):
         def cb(msg: Odometry):
             q = msg.pose.pose.orientation    # (x, y, yaw): the yaw for diagnosis
-            gt[name] = (msg.pose.pose.position.x, msg.pose.pose.position.y,
-                        math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)))
+            gt[name] = (msg.pose.pose.position.x, msg.pose.pose.position.y, yaw_of_quat((q.x, q.y, q.z, q.w)))
         return cb
 
     def on_dp(msg: DistressedPersonArray):
